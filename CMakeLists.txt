@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(mrt-editor VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(MRT_BUILD_TESTS "Build the test suite and benchmarks" ON)
+option(MRT_USE_CCACHE "Compile through ccache when it is installed" ON)
+
+if(MRT_USE_CCACHE)
+  find_program(MRT_CCACHE ccache)
+  if(MRT_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${MRT_CCACHE})
+  endif()
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# Warnings live in one INTERFACE target that every project target links privately.
+add_library(mrt_warnings INTERFACE)
+target_compile_options(mrt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(modules)
+add_subdirectory(core)
+add_subdirectory(shaders)
+add_subdirectory(editor)
+
+if(MRT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

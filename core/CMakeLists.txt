@@ -1,0 +1,22 @@
+add_library(mrt_core STATIC
+  src/util/AtomicFile.cpp
+  src/util/ParallelFor.cpp
+  src/geometry/ModuleType.cpp
+  src/geometry/ModuleMesh.cpp
+  src/geometry/LevelGrid.cpp
+  src/geometry/LevelMesh.cpp
+  src/level/Level.cpp
+  src/level/LevelIO.cpp
+  src/transport/EmbreeRayScene.cpp
+  src/transport/DirectLight.cpp
+  src/transport/FormFactor.cpp
+  src/transport/CellVisibility.cpp
+  src/transport/TransferMatrix.cpp
+  src/transport/ReferenceSolver.cpp
+  src/transport/LitMesh.cpp
+)
+target_include_directories(mrt_core PUBLIC include PRIVATE src)
+target_link_libraries(mrt_core
+  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads
+  PRIVATE embree mrt_module_data mrt_warnings)
+target_compile_definitions(mrt_core PUBLIC MRT_VERSION="${PROJECT_VERSION}")

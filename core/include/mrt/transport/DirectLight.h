@@ -1,0 +1,30 @@
+#pragma once
+
+#include "mrt/level/Level.h"
+
+#include <vector>
+
+namespace mrt {
+
+class LevelMesh;
+class RayScene;
+
+/// Smallest light-to-vertex distance used in I cos(theta) / r^2, metres. A vertex stands for
+/// a patch of side h = cell / resolution; the patch-averaged irradiance of a point light can
+/// never exceed pi I / h^2 (light touching the patch), which the point formula reaches at
+/// r = h / sqrt(pi). Clamping there keeps a light on or near a surface finite and never
+/// brighter than any placement of that light could make the patch.
+double minLightDistance(double cellSize, int resolution);
+
+/// Spot cone factor in [0, 1]: 1 inside the inner half-angle, 0 outside the outer one,
+/// smoothstep between. 1 for point lights.
+double spotFactor(const Light& light, const Vec3& toPoint);
+
+/// Unshadowed irradiance (W/m^2, RGB) from one light at point p with unit normal n.
+Vec3 unshadowedIrradiance(const Light& light, const Vec3& p, const Vec3& n, double minDistance);
+
+/// Direct irradiance (W/m^2, RGB) at every mesh vertex from all lights, with hard shadows.
+std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene& scene,
+                                          const std::vector<Light>& lights);
+
+} // namespace mrt

@@ -1,0 +1,78 @@
+#include "mrt/transport/DirectLight.h"
+
+#include "mrt/geometry/LevelMesh.h"
+#include "mrt/transport/RayScene.h"
+#include "mrt/util/ParallelFor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace mrt {
+
+double minLightDistance(double cellSize, int resolution) {
+    return cellSize / resolution / std::sqrt(std::numbers::pi);
+}
+
+double spotFactor(const Light& light, const Vec3& toPoint) {
+    if (light.type != LightType::Spot)
+        return 1.0;
+    const double len = length(toPoint);
+    if (len <= 0)
+        return 1.0;
+    const double cosAngle = dot(toPoint, light.direction) / len;
+    const double deg = std::numbers::pi / 180.0;
+    const double cosInner = std::cos(light.innerAngle * deg);
+    const double cosOuter = std::cos(light.outerAngle * deg);
+    if (cosAngle >= cosInner)
+        return 1.0;
+    if (cosAngle <= cosOuter)
+        return 0.0;
+    const double t = (cosAngle - cosOuter) / (cosInner - cosOuter);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+Vec3 unshadowedIrradiance(const Light& light, const Vec3& p, const Vec3& n, double minDistance) {
+    const Vec3 toLight = light.position - p;
+    const double r2 = dot(toLight, toLight);
+    const double r = std::sqrt(r2);
+    if (r <= 0)
+        return {};
+    const double cosTheta = dot(n, toLight) / r;
+    if (cosTheta <= 0)
+        return {};
+    const double factor = spotFactor(light, -toLight);
+    if (factor <= 0)
+        return {};
+    return light.intensity * (factor * cosTheta / std::max(r2, minDistance * minDistance));
+}
+
+std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene& scene,
+                                          const std::vector<Light>& lights) {
+    const auto& verts = mesh.vertices();
+    std::vector<Vec3> direct(verts.size());
+    const double rMin = minLightDistance(mesh.cellSize(), mesh.resolution());
+    const double eps = kRayOffsetRelative * mesh.cellSize();
+    parallelFor(verts.size(), 512, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            const LevelVertex& v = verts[i];
+            // Start shadow rays just off the surface and a little towards the patch centre,
+            // so a vertex on a crease does not start inside the neighbouring face (or the
+            // coincident wall of the next cell).
+            const Vec3 origin =
+                v.position + v.normal * eps + (v.patch.center() - v.position) * 0.01;
+            Vec3 sum;
+            for (const Light& light : lights) {
+                const Vec3 e = unshadowedIrradiance(light, v.position, v.normal, rMin);
+                if (e == Vec3{})
+                    continue;
+                if (!scene.occluded(origin, light.position, eps))
+                    sum += e;
+            }
+            direct[i] = sum;
+        }
+    });
+    return direct;
+}
+
+} // namespace mrt

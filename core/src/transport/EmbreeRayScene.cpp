@@ -1,0 +1,99 @@
+// The only translation unit that includes Embree.
+#include "mrt/transport/RayScene.h"
+
+#include "mrt/geometry/LevelMesh.h"
+#include "mrt/util/Check.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <limits>
+
+namespace mrt {
+
+namespace {
+void reportEmbreeError(void*, RTCError code, const char* message) {
+    std::fprintf(stderr, "embree error %d: %s\n", static_cast<int>(code),
+                 message ? message : "");
+}
+} // namespace
+
+RayScene::RayScene(const LevelMesh& mesh) {
+    m_device = rtcNewDevice(nullptr);
+    MRT_CHECK(m_device != nullptr, "rtcNewDevice failed (error %d)", rtcGetDeviceError(nullptr));
+    rtcSetDeviceErrorFunction(m_device, reportEmbreeError, nullptr);
+    m_scene = rtcNewScene(m_device);
+    // Robust mode makes triangle tests watertight: a ray crossing exactly on the edge shared
+    // by two triangles of a wall must not slip between them (it did, on grid-aligned rays).
+    rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
+
+    const auto& verts = mesh.vertices();
+    const auto& tris = mesh.triangles();
+    if (!tris.empty()) {
+        RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), verts.size()));
+        for (std::size_t i = 0; i < verts.size(); ++i)
+            for (int k = 0; k < 3; ++k)
+                vb[3 * i + k] = static_cast<float>(verts[i].position[k]);
+        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
+        for (std::size_t t = 0; t < tris.size(); ++t)
+            for (int k = 0; k < 3; ++k)
+                ib[3 * t + k] = tris[t][k];
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(m_scene, geom);
+        rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(m_scene);
+}
+
+RayScene::~RayScene() {
+    if (m_scene)
+        rtcReleaseScene(m_scene);
+    if (m_device)
+        rtcReleaseDevice(m_device);
+}
+
+bool RayScene::occluded(const Vec3& a, const Vec3& b, double endGap) const {
+    const Vec3 d = b - a;
+    const double len = length(d);
+    if (len <= endGap)
+        return false;
+    ShadowRay ray;
+    for (int k = 0; k < 3; ++k) {
+        ray.origin[k] = static_cast<float>(a[k]);
+        ray.direction[k] = static_cast<float>(d[k] / len);
+    }
+    ray.length = static_cast<float>(len - endGap);
+    std::uint8_t hit = 0;
+    occluded(&ray, 1, &hit);
+    return hit != 0;
+}
+
+void RayScene::occluded(const ShadowRay* rays, std::size_t count, std::uint8_t* hit) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (std::size_t i = 0; i < count; ++i) {
+        RTCRay ray;
+        ray.org_x = rays[i].origin[0];
+        ray.org_y = rays[i].origin[1];
+        ray.org_z = rays[i].origin[2];
+        ray.dir_x = rays[i].direction[0];
+        ray.dir_y = rays[i].direction[1];
+        ray.dir_z = rays[i].direction[2];
+        ray.tnear = 0.0f;
+        ray.tfar = rays[i].length;
+        ray.time = 0.0f;
+        ray.mask = std::numeric_limits<unsigned>::max();
+        ray.id = 0;
+        ray.flags = 0;
+        rtcOccluded1(m_scene, &context, &ray);
+        // Embree marks an occluded ray by setting tfar to -inf.
+        hit[i] = ray.tfar < 0.0f ? 1 : 0;
+    }
+}
+
+} // namespace mrt

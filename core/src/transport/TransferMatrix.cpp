@@ -1,0 +1,194 @@
+#include "mrt/transport/TransferMatrix.h"
+
+#include "mrt/geometry/LevelMesh.h"
+#include "mrt/transport/CellVisibility.h"
+#include "mrt/transport/FormFactor.h"
+#include "mrt/transport/RayScene.h"
+#include "mrt/util/Check.h"
+#include "mrt/util/ParallelFor.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+
+namespace mrt {
+
+namespace {
+
+struct Entry {
+    std::uint32_t row;
+    std::uint32_t column;
+    float value;
+};
+
+struct CellPair {
+    int a, b;
+    CellPairVisibility visibility;
+};
+
+} // namespace
+
+TransferMatrix::TransferMatrix(const LevelMesh& mesh, const RayScene& scene) {
+    build(mesh, &scene);
+}
+
+TransferMatrix::TransferMatrix(const LevelMesh& mesh) { build(mesh, nullptr); }
+
+void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
+    const auto& verts = mesh.vertices();
+    const std::size_t n = verts.size();
+    MRT_CHECK(n < 0xffffffffu, "too many vertices: %zu", n);
+    m_areas.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        m_areas[i] = verts[i].area;
+
+    // Unordered cell pairs (a <= b) that can exchange light.
+    const LevelGrid& grid = mesh.grid();
+    std::vector<CellPair> pairs;
+    if (scene) {
+        CellVisibility visibility(grid);
+        for (int a = 0; a < mesh.cellCount(); ++a)
+            for (int b : visibility.potentiallyVisible(a))
+                if (b >= a)
+                    pairs.push_back({a, b, a == b ? CellPairVisibility::Clear
+                                                  : visibility.classify(a, b)});
+    } else {
+        for (int a = 0; a < mesh.cellCount(); ++a)
+            pairs.push_back({a, a, CellPairVisibility::Clear});
+    }
+    m_stats.cellPairs = pairs.size();
+
+    const double eps = kRayOffsetRelative * mesh.cellSize();
+    std::vector<std::vector<Entry>> blocks(pairs.size());
+    std::atomic<std::size_t> traced{0}, rays{0};
+    parallelFor(pairs.size(), 1, [&](std::size_t begin, std::size_t end) {
+        std::vector<ShadowRay> batch(16);
+        std::uint8_t hit[16];
+        for (std::size_t p = begin; p < end; ++p) {
+            const CellPair& pair = pairs[p];
+            const int ca = pair.a, cb = pair.b;
+            const int dx = std::abs(grid.cellX(ca) - grid.cellX(cb));
+            const int dz = std::abs(grid.cellZ(ca) - grid.cellZ(cb));
+            // Closed forms near (where point rules fail), Gauss points farther away.
+            const bool near = dx <= 1 && dz <= 1;
+            const bool trace = pair.visibility == CellPairVisibility::Partial;
+            std::size_t localTraced = 0, localRays = 0;
+            auto& out = blocks[p];
+            const int ia0 = mesh.cellFirstVertex(ca), ia1 = ia0 + mesh.cellVertexCount(ca);
+            const int ib0 = mesh.cellFirstVertex(cb), ib1 = ib0 + mesh.cellVertexCount(cb);
+            for (int i = ia0; i < ia1; ++i) {
+                const LevelVertex& vi = verts[i];
+                for (int j = (ca == cb ? i + 1 : ib0); j < ib1; ++j) {
+                    const LevelVertex& vj = verts[j];
+                    double g = near ? areaFormFactor(vi.patch, vj.patch)
+                                    : areaFormFactorGauss(vi.patch, vj.patch);
+                    if (g <= 0)
+                        continue;
+                    if (trace) {
+                        // Neighbouring cells exchange large form factors, so their partial
+                        // visibility gets all 4 x 4 sample pairs; farther pairs get 4 rays.
+                        // Rays always run from the lower index to the higher, so the
+                        // visibility (and G) is exactly symmetric.
+                        const int count = near ? 16 : 4;
+                        for (int k = 0; k < count; ++k) {
+                            const int ka = near ? k / 4 : k, kb = near ? k % 4 : k;
+                            const Vec3 o = vi.visibilitySamples[ka] + vi.normal * eps;
+                            const Vec3 t = vj.visibilitySamples[kb] + vj.normal * eps;
+                            const Vec3 d = t - o;
+                            const double len = length(d);
+                            for (int c = 0; c < 3; ++c) {
+                                batch[k].origin[c] = static_cast<float>(o[c]);
+                                batch[k].direction[c] = static_cast<float>(d[c] / len);
+                            }
+                            batch[k].length = static_cast<float>(len - eps);
+                        }
+                        scene->occluded(batch.data(), count, hit);
+                        ++localTraced;
+                        localRays += count;
+                        int open = count;
+                        for (int k = 0; k < count; ++k)
+                            open -= hit[k];
+                        if (open == 0)
+                            continue;
+                        g *= static_cast<double>(open) / count;
+                    }
+                    out.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
+                                   static_cast<float>(g)});
+                }
+            }
+            traced += localTraced;
+            rays += localRays;
+        }
+    });
+    m_stats.tracedPairs = traced;
+    m_stats.rays = rays;
+
+    // Assemble CSR with both (i, j) and (j, i).
+    m_rowStart.assign(n + 1, 0);
+    for (const auto& block : blocks)
+        for (const Entry& e : block) {
+            ++m_rowStart[e.row + 1];
+            ++m_rowStart[e.column + 1];
+        }
+    for (std::size_t i = 0; i < n; ++i)
+        m_rowStart[i + 1] += m_rowStart[i];
+    m_stats.nonZeros = m_rowStart[n];
+    m_columns.resize(m_stats.nonZeros);
+    m_values.resize(m_stats.nonZeros);
+    std::vector<std::uint64_t> fill(m_rowStart.begin(), m_rowStart.end() - 1);
+    for (auto& block : blocks) {
+        for (const Entry& e : block) {
+            m_columns[fill[e.row]] = e.column;
+            m_values[fill[e.row]++] = e.value;
+            m_columns[fill[e.column]] = e.row;
+            m_values[fill[e.column]++] = e.value;
+        }
+        std::vector<Entry>().swap(block);
+    }
+    // Sort each row by column so products sum in a fixed order.
+    parallelFor(n, 256, [&](std::size_t begin, std::size_t end) {
+        std::vector<std::pair<std::uint32_t, float>> row;
+        for (std::size_t i = begin; i < end; ++i) {
+            const auto s = m_rowStart[i], e = m_rowStart[i + 1];
+            row.clear();
+            for (auto k = s; k < e; ++k)
+                row.emplace_back(m_columns[k], m_values[k]);
+            std::sort(row.begin(), row.end());
+            for (auto k = s; k < e; ++k) {
+                m_columns[k] = row[k - s].first;
+                m_values[k] = row[k - s].second;
+            }
+        }
+    });
+}
+
+void TransferMatrix::multiply(const std::vector<double>& x, std::vector<double>& y) const {
+    const std::size_t n = size();
+    y.resize(n);
+    parallelFor(n, 1024, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            double sum = 0.0;
+            for (auto k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k)
+                sum += static_cast<double>(m_values[k]) * x[m_columns[k]];
+            y[i] = sum;
+        }
+    });
+}
+
+double TransferMatrix::rowSum(std::size_t i) const {
+    double sum = 0.0;
+    for (auto k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k)
+        sum += m_values[k];
+    return sum / m_areas[i];
+}
+
+double TransferMatrix::entry(std::size_t i, std::size_t j) const {
+    const auto begin = m_columns.begin() + static_cast<std::ptrdiff_t>(m_rowStart[i]);
+    const auto end = m_columns.begin() + static_cast<std::ptrdiff_t>(m_rowStart[i + 1]);
+    auto it = std::lower_bound(begin, end, static_cast<std::uint32_t>(j));
+    if (it == end || *it != j)
+        return 0.0;
+    return m_values[static_cast<std::size_t>(it - m_columns.begin())];
+}
+
+} // namespace mrt

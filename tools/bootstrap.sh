@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian 12 machine: install what is missing, build, then
+#   tools/bootstrap.sh run    start the main job on levels/default.json
+#   tools/bootstrap.sh test   run every test with ctest
+#   tools/bootstrap.sh build  only install and build
+# Works as root, or as a normal user with sudo. Safe to run again: installs only what is missing
+# and rebuilds incrementally (through ccache).
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+mode="${1:-build}"
+case "$mode" in run | test | build) ;; *)
+    echo "usage: $0 run|test|build" >&2
+    exit 2
+    ;;
+esac
+
+packages=(
+    cmake ninja-build pkg-config g++ ccache python3
+    libeigen3-dev libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev
+    libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+if ((${#missing[@]})); then
+    sudo=()
+    if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+    echo "Installing: ${missing[*]}"
+    "${sudo[@]}" apt-get update
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 \
+        install -y --no-install-recommends "${missing[@]}"
+fi
+
+jobs="$(nproc)"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$jobs"
+
+case "$mode" in
+run) exec build/bin/mrt solve levels/default.json --method reference ;;
+test) exec ctest --test-dir build --output-on-failure -j "$jobs" ;;
+build) ;;
+esac
