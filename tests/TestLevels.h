@@ -45,11 +45,12 @@ inline Level closedRoom(double rho) {
     return level;
 }
 
-/// A small maze with a loop, an L-turn, back-to-back walls and coloured albedo.
+/// A small closed maze (every open side meets an open side) with a loop, L-turns,
+/// back-to-back walls and coloured albedo.
 inline Level smallMaze() {
     Level level;
     level.cells = {cell(0, 0, ModuleType::Corner, 90),   cell(1, 0, ModuleType::Tee, 90),
-                   cell(2, 0, ModuleType::DeadEnd, 270), cell(0, 1, ModuleType::Corner, 0),
+                   cell(2, 0, ModuleType::Corner, 180),  cell(0, 1, ModuleType::Corner, 0),
                    cell(1, 1, ModuleType::Corner, 270),  cell(2, 1, ModuleType::DeadEnd, 0)};
     level.materials.wall = {0.7, 0.3, 0.2};
     level.lights.push_back(pointLight({2.1, 2.5, 1.7}, {20, 15, 10}));

@@ -124,11 +124,35 @@ TEST(FormFactor, TransferMatrixIsSymmetricAndRaysOnlyWhereNeeded) {
             ASSERT_NE(cols[k], i);
         }
     EXPECT_GT(transfer.stats().rays, 0u);
-    // Exactly, no row of a maze exceeds 1 (walls and escapes make rows smaller). Partial
-    // visibility is a 4-ray fraction, whose error (either sign) can push a row a little past 1;
-    // at this coarse tessellation (1.33 m patches) it stays within 0.5 %.
-    double worst = 0;
+    // Every open side of this maze meets an open side: it is a closed enclosure, so every
+    // row sums to exactly 1. Closed forms are exact; the error comes from partial
+    // visibility (a 16- or 4-ray fraction per pair), measured at most 0.4 % here.
     for (std::size_t i = 0; i < transfer.size(); ++i)
-        worst = std::max(worst, transfer.rowSum(i));
-    EXPECT_LE(worst, 1.005);
+        EXPECT_NEAR(transfer.rowSum(i), 1.0, 0.01) << "vertex " << i;
+}
+
+TEST(FormFactor, AnOpenSideFacingAWallLetsLightEscape) {
+    // (0,0) opens east onto (1,0), whose west side is a wall: that wall faces into (1,0) and
+    // its back is no lighting surface, so light leaving (0,0) eastwards is lost, exactly as
+    // through an open side with no neighbour.
+    Level level = test::uniformLevel({test::cell(0, 0, ModuleType::DeadEnd, 90),
+                                      test::cell(1, 0, ModuleType::DeadEnd, 0)},
+                                     0.5);
+    LevelMesh mesh(level, 4);
+    RayScene scene(mesh);
+    TransferMatrix transfer(mesh, scene);
+    double sum0 = 0, sum1 = 0;
+    for (std::size_t i = 0; i < transfer.size(); ++i) {
+        const int cell = mesh.vertices()[i].cell;
+        // No light is exchanged between the two cells at all.
+        for (auto k = transfer.rowStart()[i]; k < transfer.rowStart()[i + 1]; ++k)
+            ASSERT_EQ(mesh.vertices()[transfer.columns()[k]].cell, cell);
+        (cell == 0 ? sum0 : sum1) += transfer.rowSum(i) * mesh.vertices()[i].area;
+    }
+    // Area-weighted mean row sum: the fraction of emitted light that stays in each cell.
+    // Each cube has one opening of its six faces, so a good part escapes (not exactly 1/6:
+    // the opening sees the rest of the cube at grazing angles).
+    EXPECT_LT(sum0 / 80.0, 0.95);
+    EXPECT_LT(sum1 / 80.0, 0.95);
+    EXPECT_GT(sum0 / 80.0, 0.7);
 }

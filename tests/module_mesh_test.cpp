@@ -55,14 +55,6 @@ TEST_P(ModuleMeshAllTypes, FacesVerticesAndAreas) {
             EXPECT_GT(inside[k], 0.0);
             EXPECT_LT(inside[k], s);
         }
-        for (const Vec3& q : v.visibilitySamples) {
-            // Shadow-ray samples lie strictly inside the vertex's patch.
-            for (int k = 0; k < 2; ++k) {
-                const double t = q[tangentAxis(v.patch.axis, k)];
-                EXPECT_GT(t, v.patch.lo[k]);
-                EXPECT_LT(t, v.patch.hi[k]);
-            }
-        }
     }
     for (double a : faceArea)
         EXPECT_NEAR(a, s * s, 1e-9);

@@ -31,8 +31,7 @@ LevelMesh::LevelMesh(const Level& level, int resolution)
             v.cell = c;
             v.local = i;
             v.patch = placement.worldFromModuleRect(mv.patch);
-            for (int k = 0; k < 4; ++k)
-                v.visibilitySamples[k] = placement.worldFromModulePoint(mv.visibilitySamples[k]);
+            v.localPatch = mv.patch;
             m_vertices.push_back(v);
         }
         for (const auto& t : mesh.triangles())

@@ -6,19 +6,6 @@
 
 namespace mrt {
 
-namespace {
-
-/// A deterministic number in [0, 1) from a key (splitmix64 finaliser).
-double unitHash(std::uint64_t key, std::uint64_t stream) {
-    std::uint64_t z = key * 0x9e3779b97f4a7c15ull + stream * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
-}
-
-} // namespace
-
 ModuleMesh::ModuleMesh(ModuleType type, int resolution, double cellSize)
     : m_type(type), m_resolution(resolution), m_cellSize(cellSize) {
     MRT_CHECK(resolution >= 1 && resolution <= kMaxResolution, "resolution %d", resolution);
@@ -69,19 +56,6 @@ void ModuleMesh::addFace(SurfaceGroup group, std::optional<Side> side, int axis,
             v.patch.lo[1] = std::max(0.0, b - 0.5 * h);
             v.patch.hi[1] = std::min(s, b + 0.5 * h);
             v.area = v.patch.area();
-            // Shadow-ray sample points, one jittered point per quarter of the patch: strictly
-            // inside the face, so rays never start on the crease where two faces meet, and
-            // off the regular lattice, so rays between them do not pass exactly through wall
-            // edges (where a hit is decided by round-off). The jitter is a fixed hash of the
-            // local vertex, so every instance and rotation of the module uses the same points.
-            const auto id = static_cast<std::uint64_t>(m_vertices.size());
-            for (int k = 0; k < 4; ++k) {
-                const double fa = 0.5 * (k & 1) + 0.1 + 0.3 * unitHash(4 * id + k, 1);
-                const double fb = 0.5 * (k >> 1) + 0.1 + 0.3 * unitHash(4 * id + k, 2);
-                v.visibilitySamples[k] =
-                    v.patch.point(v.patch.lo[0] + fa * (v.patch.hi[0] - v.patch.lo[0]),
-                                  v.patch.lo[1] + fb * (v.patch.hi[1] - v.patch.lo[1]));
-            }
             m_vertices.push_back(v);
         }
     }

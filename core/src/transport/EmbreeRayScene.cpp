@@ -96,4 +96,28 @@ void RayScene::occluded(const ShadowRay* rays, std::size_t count, std::uint8_t* 
     }
 }
 
+std::optional<RayScene::Hit> RayScene::intersect(const ShadowRay& r) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = r.origin[0];
+    rh.ray.org_y = r.origin[1];
+    rh.ray.org_z = r.origin[2];
+    rh.ray.dir_x = r.direction[0];
+    rh.ray.dir_y = r.direction[1];
+    rh.ray.dir_z = r.direction[2];
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = r.length;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = std::numeric_limits<unsigned>::max();
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m_scene, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        return std::nullopt;
+    return Hit{rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v};
+}
+
 } // namespace mrt

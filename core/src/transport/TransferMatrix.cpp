@@ -26,6 +26,55 @@ struct CellPair {
     CellPairVisibility visibility;
 };
 
+// Visibility rays per vertex pair whose cells can partly hide each other. Neighbouring cells
+// exchange large form factors, so they get more.
+constexpr int kNearRays = 16;
+constexpr int kFarRays = 4;
+
+/// A deterministic number in [0, 1) from a key (splitmix64 finaliser).
+double unitHash(std::uint64_t key) {
+    std::uint64_t z = key * 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+/// A point of stratum `k` (of side x side strata) of a patch, jittered by `key`, in world space.
+/// Strata and jitter live in the module frame, so a rotated level samples rotated points.
+Vec3 patchSample(const LevelVertex& v, const ModulePlacement& placement, int k, int side,
+                 std::uint64_t key) {
+    const AxisRect& r = v.localPatch;
+    const double fa = ((k % side) + unitHash(2 * key)) / side;
+    const double fb = ((k / side) + unitHash(2 * key + 1)) / side;
+    const Vec3 local = r.point(r.lo[0] + fa * (r.hi[0] - r.lo[0]), r.lo[1] + fb * (r.hi[1] - r.lo[1]));
+    return placement.worldFromModulePoint(local);
+}
+
+/// Visibility rays between patches i < j: ray k joins stratum k of i to a scrambled stratum
+/// of j, with fresh jitter for every pair. Sharing one fixed point set of i across all j
+/// biased whole rows (a point that sees past a wall end counted for a quarter of the patch);
+/// per-pair jitter turns that bias into noise that averages out over the many j of a row.
+/// Rays always run from the lower index to the higher, so G stays exactly symmetric.
+void fillRays(const LevelVertex& vi, const LevelVertex& vj, const ModulePlacement& pi,
+              const ModulePlacement& pj, std::uint64_t i, std::uint64_t j, int count, double eps,
+              ShadowRay* rays) {
+    const int side = count == 16 ? 4 : 2;
+    const std::uint64_t pairKey = (i * 0x100000001b3ull) ^ (j + 0x9e3779b97f4a7c15ull);
+    for (int k = 0; k < count; ++k) {
+        const int kj = (k * 7 + 3) % count; // a fixed scramble: strata of j in another order
+        const Vec3 o = patchSample(vi, pi, k, side, pairKey * 64 + 2 * k) + vi.normal * eps;
+        const Vec3 t = patchSample(vj, pj, kj, side, pairKey * 64 + 2 * k + 1) + vj.normal * eps;
+        const Vec3 d = t - o;
+        const double len = length(d);
+        for (int c = 0; c < 3; ++c) {
+            rays[k].origin[c] = static_cast<float>(o[c]);
+            rays[k].direction[c] = static_cast<float>(d[c] / len);
+        }
+        rays[k].length = static_cast<float>(len - eps);
+    }
+}
+
 } // namespace
 
 TransferMatrix::TransferMatrix(const LevelMesh& mesh, const RayScene& scene) {
@@ -62,8 +111,8 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
     std::vector<std::vector<Entry>> blocks(pairs.size());
     std::atomic<std::size_t> traced{0}, rays{0};
     parallelFor(pairs.size(), 1, [&](std::size_t begin, std::size_t end) {
-        std::vector<ShadowRay> batch(16);
-        std::uint8_t hit[16];
+        std::vector<ShadowRay> batch(kNearRays);
+        std::uint8_t hit[kNearRays];
         for (std::size_t p = begin; p < end; ++p) {
             const CellPair& pair = pairs[p];
             const int ca = pair.a, cb = pair.b;
@@ -85,23 +134,9 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
                     if (g <= 0)
                         continue;
                     if (trace) {
-                        // Neighbouring cells exchange large form factors, so their partial
-                        // visibility gets all 4 x 4 sample pairs; farther pairs get 4 rays.
-                        // Rays always run from the lower index to the higher, so the
-                        // visibility (and G) is exactly symmetric.
-                        const int count = near ? 16 : 4;
-                        for (int k = 0; k < count; ++k) {
-                            const int ka = near ? k / 4 : k, kb = near ? k % 4 : k;
-                            const Vec3 o = vi.visibilitySamples[ka] + vi.normal * eps;
-                            const Vec3 t = vj.visibilitySamples[kb] + vj.normal * eps;
-                            const Vec3 d = t - o;
-                            const double len = length(d);
-                            for (int c = 0; c < 3; ++c) {
-                                batch[k].origin[c] = static_cast<float>(o[c]);
-                                batch[k].direction[c] = static_cast<float>(d[c] / len);
-                            }
-                            batch[k].length = static_cast<float>(len - eps);
-                        }
+                        const int count = near ? kNearRays : kFarRays;
+                        fillRays(vi, vj, mesh.placement(ca), mesh.placement(cb), i, j, count,
+                                 eps, batch.data());
                         scene->occluded(batch.data(), count, hit);
                         ++localTraced;
                         localRays += count;

@@ -20,7 +20,7 @@ struct LevelVertex {
     int cell = 0;      ///< index into Level::cells
     int local = 0;     ///< index into the cell's ModuleMesh::vertices()
     AxisRect patch;    ///< world-space patch the vertex stands for
-    std::array<Vec3, 4> visibilitySamples; ///< world-space shadow-ray sample points in the patch
+    AxisRect localPatch; ///< the same patch in the module frame (rotation-independent)
 };
 
 /// The whole level as one mesh: every placed module's vertices, in cell order, with their

@@ -34,7 +34,6 @@ struct ModuleVertex {
     SurfaceGroup group = SurfaceGroup::Floor;
     int face = 0;               ///< index into ModuleMesh::faces()
     AxisRect patch;             ///< the vertex's share of the face (clipped to the face)
-    std::array<Vec3, 4> visibilitySamples; ///< 2x2 points inside `patch` for shadow rays
 };
 
 /// The surfaces of one module type, tessellated, in its local frame (rotation 0).

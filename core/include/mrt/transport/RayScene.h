@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 // Embree stays behind one source file (core/src/transport/EmbreeRayScene.cpp).
@@ -35,6 +36,15 @@ public:
     bool occluded(const Vec3& a, const Vec3& b, double endGap) const;
     /// Batch query: hit[i] = 1 when rays[i] is blocked. Thread-safe.
     void occluded(const ShadowRay* rays, std::size_t count, std::uint8_t* hit) const;
+
+    /// Nearest triangle along a ray within `ray.length`: its index into LevelMesh::triangles(),
+    /// distance and barycentric (u, v) of the hit. Thread-safe.
+    struct Hit {
+        std::uint32_t triangle = 0;
+        float distance = 0;
+        float u = 0, v = 0;
+    };
+    std::optional<Hit> intersect(const ShadowRay& ray) const;
 
 private:
     RTCDeviceTy* m_device = nullptr;
