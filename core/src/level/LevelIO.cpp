@@ -23,11 +23,6 @@ constexpr double kMaxCellSize = 1000.0;
 constexpr std::array<SurfaceGroup, kSurfaceGroupCount> kAllSurfaceGroups = {
     SurfaceGroup::Floor, SurfaceGroup::Ceiling, SurfaceGroup::Wall};
 
-// Materials has no `extra` member, so unknown keys of the top-level "materials" object are kept
-// in Level::extra under this key. It cannot clash with a real unknown top-level key, because
-// "materials" is a known one.
-constexpr const char* kMaterialsExtraKey = "materials";
-
 // ---- Paths and messages ---------------------------------------------------------------------
 
 std::string childPath(const std::string& parent, std::string_view key) {
@@ -482,11 +477,8 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
                                      " metres");
 
     if (auto it = root.find("materials"); it != root.end()) {
-        Json materialsExtra;
-        if (!readMaterials(*it, "materials", level.materials, materialsExtra))
+        if (!readMaterials(*it, "materials", level.materials, level.materials.extra))
             return false;
-        if (!materialsExtra.empty())
-            level.extra[kMaterialsExtraKey] = std::move(materialsExtra);
     }
 
     auto cells = root.find("cells");
@@ -674,9 +666,7 @@ Json levelToJson(const Level& level) {
     Json materials = Json::object();
     for (SurfaceGroup group : kAllSurfaceGroups)
         materials[surfaceGroupName(group)] = vec3ToJson(level.materials[group]);
-    if (level.extra.is_object())
-        if (auto it = level.extra.find(kMaterialsExtraKey); it != level.extra.end())
-            appendExtra(materials, *it);
+    appendExtra(materials, level.materials.extra);
     j["materials"] = std::move(materials);
 
     j["cells"] = Json::array();
@@ -690,7 +680,6 @@ Json levelToJson(const Level& level) {
         j["objects"].push_back(objectToJson(object));
     j["settings"] = level.settings;
 
-    // "materials" is already written, so the materials extras are not repeated here.
     appendExtra(j, level.extra);
     return j;
 }

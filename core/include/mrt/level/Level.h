@@ -26,6 +26,7 @@ struct Materials {
     Vec3 floor{0.6, 0.6, 0.6};
     Vec3 ceiling{0.7, 0.7, 0.7};
     Vec3 wall{0.5, 0.5, 0.5};
+    Json extra = Json::object(); ///< unknown keys of the level-wide "materials", kept on save
 
     const Vec3& operator[](SurfaceGroup g) const {
         return g == SurfaceGroup::Floor ? floor : (g == SurfaceGroup::Ceiling ? ceiling : wall);
