@@ -124,3 +124,18 @@ TEST(Cli, SolveWritesAPlyWithTheDocumentedProperties) {
     const std::size_t triangles = j["triangles"].get<std::size_t>();
     EXPECT_EQ(data.size(), headerEnd + 11 + vertices * 64 + triangles * 13);
 }
+
+TEST(Cli, SolveRefusesALevelTooLargeForMemoryBeforeAllocating) {
+    // A 30 x 30 open hall at resolution 12: every cell sees every other one, so the dense
+    // transfer matrix would need terabytes. The refusal must come at once, naming the file.
+    mrt::Json level = {{"format", "mrt-level"}, {"version", 1}, {"cells", mrt::Json::array()}};
+    for (int z = 0; z < 30; ++z)
+        for (int x = 0; x < 30; ++x)
+            level["cells"].push_back({{"x", x}, {"z", z}, {"module", "cross"}});
+    const std::string path = ::testing::TempDir() + "mrt_cli_huge_hall.json";
+    std::ofstream(path) << level.dump();
+    CliRun r = runMrt("solve " + path + " --resolution 12");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("mrt_cli_huge_hall.json"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("too large"), std::string::npos) << r.err;
+}

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <unistd.h>
 
 namespace mrt::cli {
 
@@ -51,6 +52,19 @@ int runSolve(const SolveOptions& options) {
     auto t = Clock::now();
     LevelMesh mesh(level, *resolution);
     timings["mesh"] = msSince(t);
+
+    // Refuse a level whose transfer matrix would not fit, before allocating it.
+    const double needed = 0.5 * static_cast<double>(TransferMatrix::peakBytesBound(mesh));
+    const double physical =
+        static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+    if (physical > 0 && needed > 0.8 * physical) {
+        char message[256];
+        std::snprintf(message, sizeof message,
+                      ": too large for the reference solve at resolution %d: it needs about "
+                      "%.1f GB and this machine has %.1f GB; use a lower --resolution",
+                      *resolution, needed / 1e9, physical / 1e9);
+        return fail(kExitBadInput, options.level + message);
+    }
 
     t = Clock::now();
     RayScene scene(mesh);

@@ -197,6 +197,18 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
     });
 }
 
+std::size_t TransferMatrix::peakBytesBound(const LevelMesh& mesh) {
+    CellVisibility visibility(mesh.grid());
+    std::size_t pairs = 0;
+    for (int a = 0; a < mesh.cellCount(); ++a)
+        for (int b : visibility.potentiallyVisible(a))
+            if (b >= a)
+                pairs += static_cast<std::size_t>(mesh.cellVertexCount(a)) * mesh.cellVertexCount(b);
+    // Per stored pair: one triplet while building, then two CSR entries (column + value).
+    return pairs * (sizeof(Entry) + 2 * (sizeof(std::uint32_t) + sizeof(float))) +
+           mesh.vertices().size() * sizeof(std::uint64_t);
+}
+
 void TransferMatrix::multiply(const std::vector<double>& x, std::vector<double>& y) const {
     const std::size_t n = size();
     y.resize(n);

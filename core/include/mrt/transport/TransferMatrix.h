@@ -30,6 +30,11 @@ public:
     /// Build for one module alone (no rays needed: a cell is convex).
     explicit TransferMatrix(const LevelMesh& mesh);
 
+    /// Upper bound on the bytes a build for this level needs at its peak, from the vertex
+    /// pairs of cells that may see each other (about half of them face each other and are
+    /// stored). Cheap: lets a caller refuse a level before memory runs out.
+    static std::size_t peakBytesBound(const LevelMesh& mesh);
+
     std::size_t size() const { return m_rowStart.size() - 1; }
     const std::vector<std::uint64_t>& rowStart() const { return m_rowStart; }
     const std::vector<std::uint32_t>& columns() const { return m_columns; }
