@@ -16,7 +16,7 @@ case "$mode" in run | test | build) ;; *)
 esac
 
 packages=(
-    cmake ninja-build pkg-config g++ ccache python3
+    cmake ninja-build pkg-config g++ ccache
     libeigen3-dev libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev
     libgtest-dev libbenchmark-dev
 )
