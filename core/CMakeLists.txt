@@ -14,6 +14,7 @@ add_library(mrt_core STATIC
   src/transport/TransferMatrix.cpp
   src/transport/ReferenceSolver.cpp
   src/transport/LitMesh.cpp
+  src/precompute/InModuleTransfer.cpp
 )
 target_include_directories(mrt_core PUBLIC include PRIVATE src)
 target_link_libraries(mrt_core
