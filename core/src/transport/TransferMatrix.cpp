@@ -26,10 +26,11 @@ struct CellPair {
     CellPairVisibility visibility;
 };
 
-// Visibility rays per vertex pair whose cells can partly hide each other. Neighbouring cells
-// exchange large form factors, so they get more.
-constexpr int kNearRays = 16;
-constexpr int kFarRays = 4;
+// Visibility rays per vertex pair whose cells can partly hide each other: one per stratum of a
+// side x side grid on the patch. Neighbouring cells exchange large form factors, so they get more.
+constexpr int kNearStrata = 4;
+constexpr int kFarStrata = 2;
+constexpr int kMaxRays = kNearStrata * kNearStrata;
 
 /// A deterministic number in [0, 1) from a key (splitmix64 finaliser).
 double unitHash(std::uint64_t key) {
@@ -57,9 +58,9 @@ Vec3 patchSample(const LevelVertex& v, const ModulePlacement& placement, int k, 
 /// per-pair jitter turns that bias into noise that averages out over the many j of a row.
 /// Rays always run from the lower index to the higher, so G stays exactly symmetric.
 void fillRays(const LevelVertex& vi, const LevelVertex& vj, const ModulePlacement& pi,
-              const ModulePlacement& pj, std::uint64_t i, std::uint64_t j, int count, double eps,
+              const ModulePlacement& pj, std::uint64_t i, std::uint64_t j, int side, double eps,
               ShadowRay* rays) {
-    const int side = count == 16 ? 4 : 2;
+    const int count = side * side;
     const std::uint64_t pairKey = (i * 0x100000001b3ull) ^ (j + 0x9e3779b97f4a7c15ull);
     for (int k = 0; k < count; ++k) {
         const int kj = (k * 7 + 3) % count; // a fixed scramble: strata of j in another order
@@ -111,8 +112,8 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
     std::vector<std::vector<Entry>> blocks(pairs.size());
     std::atomic<std::size_t> traced{0}, rays{0};
     parallelFor(pairs.size(), 1, [&](std::size_t begin, std::size_t end) {
-        std::vector<ShadowRay> batch(kNearRays);
-        std::uint8_t hit[kNearRays];
+        std::vector<ShadowRay> batch(kMaxRays);
+        std::uint8_t hit[kMaxRays];
         for (std::size_t p = begin; p < end; ++p) {
             const CellPair& pair = pairs[p];
             const int ca = pair.a, cb = pair.b;
@@ -134,9 +135,10 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
                     if (g <= 0)
                         continue;
                     if (trace) {
-                        const int count = near ? kNearRays : kFarRays;
-                        fillRays(vi, vj, mesh.placement(ca), mesh.placement(cb), i, j, count,
-                                 eps, batch.data());
+                        const int side = near ? kNearStrata : kFarStrata;
+                        const int count = side * side;
+                        fillRays(vi, vj, mesh.placement(ca), mesh.placement(cb), i, j, side, eps,
+                                 batch.data());
                         scene->occluded(batch.data(), count, hit);
                         ++localTraced;
                         localRays += count;
