@@ -15,6 +15,7 @@ add_library(mrt_core STATIC
   src/transport/ReferenceSolver.cpp
   src/transport/LitMesh.cpp
   src/precompute/InModuleTransfer.cpp
+  src/runtime/Relighter.cpp
 )
 target_include_directories(mrt_core PUBLIC include PRIVATE src)
 target_link_libraries(mrt_core

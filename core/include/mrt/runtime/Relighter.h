@@ -1,0 +1,64 @@
+#pragma once
+
+#include "mrt/geometry/LevelMesh.h"
+#include "mrt/level/Level.h"
+#include "mrt/util/Result.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mrt {
+
+/// Which solver lights a level.
+enum class RelightMethod : std::uint8_t {
+    Reference = 0, ///< global solve, ground truth, seconds to minutes
+    Mrt = 1,       ///< modular radiance transfer from cached per-module operators, milliseconds
+};
+
+/// Settings of a relight. Read from a level's "settings", a script's relight step or CLI flags.
+struct RelightSettings {
+    RelightMethod method = RelightMethod::Mrt;
+    int resolution = 0;           ///< quads per face edge; 0: kDefaultResolution
+    int k = 16;                   ///< basis size per module (MRT)
+    int depth = 2;                ///< propagation depth between modules, 0..2 (MRT)
+    std::string basis = "hybrid"; ///< "hybrid", "direct" or "indirect" (MRT)
+    double tolerance = 1e-4;      ///< relative tolerance of the reference solve / bounce loop
+    std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
+};
+
+/// Overlay the keys of `json` ("method", "resolution", "k", "depth", "basis", "tolerance")
+/// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
+/// key with a bad value is an error naming `context` and the key.
+Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
+                                                RelightSettings base = {});
+
+/// Vertex lighting of a level: what the renderer, scripts and probes read.
+struct LevelLighting {
+    std::shared_ptr<const LevelMesh> mesh;
+    std::vector<Vec3> direct;   ///< direct irradiance per vertex, W/m^2 RGB (with shadows)
+    std::vector<Vec3> indirect; ///< indirect irradiance per vertex, W/m^2 RGB
+    double milliseconds = 0;    ///< wall time of the relight
+};
+
+/// Lights levels again and again, keeping what it can between calls (meshes, cached
+/// operators), so the editor and scripts relight after every edit. Not thread-safe: one
+/// owner calls it.
+class Relighter {
+public:
+    Relighter();
+    ~Relighter();
+    Relighter(const Relighter&) = delete;
+    Relighter& operator=(const Relighter&) = delete;
+
+    /// Light `level` with `settings`. Errors (bad settings, a level too large for the
+    /// reference, an unreadable cache) come back as messages, never as crashes.
+    Result<std::shared_ptr<const LevelLighting>> relight(const Level& level,
+                                                         const RelightSettings& settings);
+
+private:
+    struct State;
+    std::unique_ptr<State> m_state;
+};
+
+} // namespace mrt

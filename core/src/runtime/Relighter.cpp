@@ -1,0 +1,97 @@
+#include "mrt/runtime/Relighter.h"
+
+#include "mrt/transport/DirectLight.h"
+#include "mrt/transport/RayScene.h"
+#include "mrt/transport/ReferenceSolver.h"
+#include "mrt/transport/TransferMatrix.h"
+
+#include <chrono>
+
+namespace mrt {
+
+namespace {
+
+Result<int> readInt(const Json& json, const char* key, const std::string& context, int lo,
+                    int hi, int fallback) {
+    if (!json.contains(key))
+        return fallback;
+    const Json& v = json[key];
+    if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+        return Error{context + "." + key + ": expected an integer in [" + std::to_string(lo) +
+                     ", " + std::to_string(hi) + "]"};
+    return v.get<int>();
+}
+
+} // namespace
+
+Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
+                                                RelightSettings base) {
+    if (!json.is_object())
+        return Error{context + ": expected an object"};
+    if (json.contains("method")) {
+        const Json& m = json["method"];
+        if (m == "reference")
+            base.method = RelightMethod::Reference;
+        else if (m == "mrt")
+            base.method = RelightMethod::Mrt;
+        else
+            return Error{context + ".method: expected \"mrt\" or \"reference\""};
+    }
+    auto resolution = readInt(json, "resolution", context, 1, kMaxResolution, base.resolution);
+    if (!resolution)
+        return Error{resolution.error()};
+    auto k = readInt(json, "k", context, 1, 1024, base.k);
+    if (!k)
+        return Error{k.error()};
+    auto depth = readInt(json, "depth", context, 0, 2, base.depth);
+    if (!depth)
+        return Error{depth.error()};
+    base.resolution = *resolution;
+    base.k = *k;
+    base.depth = *depth;
+    if (json.contains("basis")) {
+        const Json& b = json["basis"];
+        if (b != "hybrid" && b != "direct" && b != "indirect")
+            return Error{context + ".basis: expected \"hybrid\", \"direct\" or \"indirect\""};
+        base.basis = b.get<std::string>();
+    }
+    if (json.contains("tolerance")) {
+        const Json& t = json["tolerance"];
+        if (!t.is_number() || !(t.get<double>() > 0) || t.get<double>() > 0.5)
+            return Error{context + ".tolerance: expected a number in (0, 0.5]"};
+        base.tolerance = t.get<double>();
+    }
+    return base;
+}
+
+struct Relighter::State {};
+
+Relighter::Relighter() : m_state(std::make_unique<State>()) {}
+Relighter::~Relighter() = default;
+
+Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& level,
+                                                                 const RelightSettings& settings) {
+    const auto start = std::chrono::steady_clock::now();
+    const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
+    auto lighting = std::make_shared<LevelLighting>();
+    auto mesh = std::make_shared<LevelMesh>(level, resolution);
+    lighting->mesh = mesh;
+    RayScene scene(*mesh);
+    lighting->direct = computeDirectIrradiance(*mesh, scene, level.lights);
+    // TODO(precompute issue): RelightMethod::Mrt runs the modular solver once it lands; until
+    // then both methods run the reference solve.
+    TransferMatrix transfer(*mesh, scene);
+    std::vector<Vec3> albedo;
+    albedo.reserve(mesh->vertices().size());
+    for (const auto& v : mesh->vertices())
+        albedo.push_back(v.albedo);
+    ReferenceSettings reference;
+    reference.tolerance = settings.tolerance;
+    lighting->indirect = solveReference(transfer, albedo, lighting->direct, reference).indirect;
+    lighting->milliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    return std::shared_ptr<const LevelLighting>(lighting);
+}
+
+} // namespace mrt
