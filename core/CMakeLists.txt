@@ -15,7 +15,13 @@ add_library(mrt_core STATIC
   src/transport/ReferenceSolver.cpp
   src/transport/LitMesh.cpp
   src/precompute/InModuleTransfer.cpp
+  src/precompute/LightingPrior.cpp
+  src/precompute/ModuleBasis.cpp
+  src/precompute/ModulePrecompute.cpp
+  src/precompute/ModuleCache.cpp
   src/runtime/Relighter.cpp
+  src/runtime/MrtSolver.cpp
+  src/runtime/LightingError.cpp
 )
 target_include_directories(mrt_core PUBLIC include PRIVATE src)
 target_link_libraries(mrt_core

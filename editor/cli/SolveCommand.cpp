@@ -1,8 +1,13 @@
+#include "CacheFlags.h"
 #include "Commands.h"
 #include "ExitCode.h"
+#include "ProgressBar.h"
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/level/LevelIO.h"
+#include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/LightingError.h"
+#include "mrt/runtime/MrtSolver.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/LitMesh.h"
 #include "mrt/transport/RayScene.h"
@@ -10,6 +15,7 @@
 #include "mrt/transport/TransferMatrix.h"
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <unistd.h>
 
@@ -23,37 +29,17 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-/// The tessellation to use: the flag, else the level's settings.resolution, else the default.
-Result<int> chooseResolution(const Level& level, const SolveOptions& options) {
-    if (options.resolution > 0)
-        return options.resolution;
-    if (!level.settings.contains("resolution"))
-        return kDefaultResolution;
-    const Json& r = level.settings["resolution"];
-    if (!r.is_number_integer() || r.get<int>() < 1 || r.get<int>() > kMaxResolution)
-        return Error{options.level + ": settings.resolution: expected an integer in [1, " +
-                     std::to_string(kMaxResolution) + "]"};
-    return r.get<int>();
-}
+/// The reference solve of a meshed level, with its statistics.
+struct ReferenceRun {
+    ReferenceSolution solution;
+    TransferStats stats;
+    double transferMs = 0;
+    double solveMs = 0;
+    bool converged = true;
+};
 
-} // namespace
-
-int runSolve(const SolveOptions& options) {
-    const auto start = Clock::now();
-    auto loaded = loadLevel(options.level);
-    if (!loaded)
-        return fail(kExitBadInput, loaded.error());
-    const Level& level = *loaded;
-    auto resolution = chooseResolution(level, options);
-    if (!resolution)
-        return fail(kExitBadInput, resolution.error());
-
-    Json timings = Json::object();
-    auto t = Clock::now();
-    LevelMesh mesh(level, *resolution);
-    timings["mesh"] = msSince(t);
-
-    // Refuse a level whose transfer matrix would not fit, before allocating it.
+/// Refuse a level whose transfer matrix would not fit, before allocating it.
+Status checkReferenceFits(const LevelMesh& mesh, const std::string& path) {
     const double needed = 0.5 * static_cast<double>(TransferMatrix::peakBytesBound(mesh));
     const double physical =
         static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
@@ -62,9 +48,92 @@ int runSolve(const SolveOptions& options) {
         std::snprintf(message, sizeof message,
                       ": too large for the reference solve at resolution %d: it needs about "
                       "%.1f GB and this machine has %.1f GB; use a lower --resolution",
-                      *resolution, needed / 1e9, physical / 1e9);
-        return fail(kExitBadInput, options.level + message);
+                      mesh.resolution(), needed / 1e9, physical / 1e9);
+        return Error{path + message};
     }
+    return {};
+}
+
+ReferenceRun runReference(const LevelMesh& mesh, const RayScene& scene,
+                          const std::vector<Vec3>& direct, double tolerance) {
+    ReferenceRun run;
+    auto t = Clock::now();
+    TransferMatrix transfer(mesh, scene);
+    run.transferMs = msSince(t);
+    run.stats = transfer.stats();
+    t = Clock::now();
+    std::vector<Vec3> albedo;
+    albedo.reserve(mesh.vertices().size());
+    for (const auto& v : mesh.vertices())
+        albedo.push_back(v.albedo);
+    ReferenceSettings settings;
+    settings.tolerance = tolerance;
+    run.solution = solveReference(transfer, albedo, direct, settings);
+    run.solveMs = msSince(t);
+    for (const auto& c : run.solution.channels)
+        run.converged = run.converged && c.converged;
+    return run;
+}
+
+Json referenceJson(const ReferenceRun& run, double tolerance) {
+    Json iterations = Json::array();
+    for (const auto& c : run.solution.channels)
+        iterations.push_back(c.iterations);
+    return {{"tolerance", tolerance},
+            {"iterations", iterations},
+            {"converged", run.converged},
+            {"nonzeros", run.stats.nonZeros},
+            {"cell_pairs", run.stats.cellPairs},
+            {"traced_pairs", run.stats.tracedPairs},
+            {"rays", run.stats.rays}};
+}
+
+void printTimings(const Json& timings) {
+    std::printf("timings ms ");
+    for (auto it = timings.begin(); it != timings.end(); ++it)
+        std::printf(" %s %.3f", it.key().c_str(), it.value().get<double>());
+    std::printf("\n");
+}
+
+} // namespace
+
+Result<int> levelResolution(const Level& level, int flag, const std::string& path) {
+    if (flag > 0)
+        return flag;
+    if (!level.settings.contains("resolution"))
+        return kDefaultResolution;
+    const Json& r = level.settings["resolution"];
+    if (!r.is_number_integer() || r.get<int>() < 1 || r.get<int>() > kMaxResolution)
+        return Error{path + ": settings.resolution: expected an integer in [1, " +
+                     std::to_string(kMaxResolution) + "]"};
+    return r.get<int>();
+}
+
+int runSolve(const SolveOptions& options) {
+    const auto start = Clock::now();
+    auto loaded = loadLevel(options.level);
+    if (!loaded)
+        return fail(kExitBadInput, loaded.error());
+    const Level& level = *loaded;
+    auto resolution = levelResolution(level, options.resolution, options.level);
+    if (!resolution)
+        return fail(kExitBadInput, resolution.error());
+    const bool mrt = options.method == "mrt";
+    const auto basis = basisTypeFromName(options.basis);
+    if (mrt && !basis)
+        return fail(kExitBadInput, "--basis: expected hybrid, direct or indirect");
+    if (mrt && options.depth != 0)
+        return fail(kExitBadInput, "--depth " + std::to_string(options.depth) +
+                                       ": light between modules needs the interface operators; "
+                                       "this build relights each module on its own (--depth 0)");
+
+    Json timings = Json::object();
+    auto t = Clock::now();
+    LevelMesh mesh(level, *resolution);
+    timings["mesh"] = msSince(t);
+    if (!mrt || options.compare)
+        if (Status s = checkReferenceFits(mesh, options.level); !s)
+            return fail(kExitBadInput, s.error());
 
     t = Clock::now();
     RayScene scene(mesh);
@@ -74,36 +143,72 @@ int runSolve(const SolveOptions& options) {
     const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
     timings["direct"] = msSince(t);
 
-    t = Clock::now();
-    TransferMatrix transfer(mesh, scene);
-    timings["transfer"] = msSince(t);
-
-    t = Clock::now();
-    std::vector<Vec3> albedo;
-    albedo.reserve(mesh.vertices().size());
-    for (const auto& v : mesh.vertices())
-        albedo.push_back(v.albedo);
-    ReferenceSettings settings;
-    settings.tolerance = options.tolerance;
-    const ReferenceSolution solution = solveReference(transfer, albedo, direct, settings);
-    timings["solve"] = msSince(t);
+    std::vector<Vec3> indirect;
+    std::optional<ReferenceRun> reference;
+    Json mrtJson;
+    if (mrt) {
+        // Fetch (or precompute on first use) the operators of every module variant.
+        ModuleCache cache(cacheDirectory(options.cache),
+                          precomputeSettings(options.cache, *resolution, level.cellSize));
+        ProgressBar bar("precompute");
+        t = Clock::now();
+        const MrtSolver solver(level, mesh, cache, *basis, options.k,
+                               [&](const std::string& line) {
+                                   bar.finish();
+                                   std::fprintf(stderr, "mrt: %s\n", line.c_str());
+                               });
+        bar.finish();
+        timings["operators"] = msSince(t);
+        const auto relightStart = Clock::now();
+        MrtTimings stages;
+        indirect = solver.relight(direct, &stages);
+        const double relightMs = msSince(relightStart);
+        timings["project"] = stages.project;
+        timings["reconstruct"] = stages.reconstruct;
+        timings["gi"] = relightMs;
+        const ModuleCache::Stats cs = cache.stats();
+        mrtJson = {{"basis", basisTypeName(*basis)},
+                   {"k", solver.usedK()},
+                   {"k_requested", solver.requestedK()},
+                   {"depth", 0},
+                   {"variants", solver.variantCount()},
+                   {"cache",
+                    {{"directory", cache.directory()},
+                     {"loaded", cs.loaded},
+                     {"computed", cs.computed},
+                     {"rejected", cs.rejected},
+                     {"compute_ms", cs.computeMs}}}};
+    } else {
+        reference = runReference(mesh, scene, direct, options.tolerance);
+        timings["transfer"] = reference->transferMs;
+        timings["solve"] = reference->solveMs;
+        indirect = reference->solution.indirect;
+    }
 
     if (!options.plyPath.empty()) {
         t = Clock::now();
-        if (Status s = writeLitPly(options.plyPath, mesh, direct, solution.indirect); !s)
+        if (Status s = writeLitPly(options.plyPath, mesh, direct, indirect); !s)
             return fail(kExitRuntime, s.error());
         timings["write"] = msSince(t);
     }
     timings["total"] = msSince(start);
 
-    const LightingPower power = lightingPower(mesh, direct, solution.indirect);
-    bool converged = true;
-    Json iterations = Json::array();
-    for (const auto& c : solution.channels) {
-        converged = converged && c.converged;
-        iterations.push_back(c.iterations);
+    // The comparison runs after "total": its cost is reported on its own.
+    Json compare;
+    if (mrt && options.compare) {
+        reference = runReference(mesh, scene, direct, options.tolerance);
+        const LightingError e = compareLighting(mesh, indirect, reference->solution.indirect);
+        compare = {{"reference_ms", timings["direct"].get<double>() + reference->transferMs +
+                                        reference->solveMs},
+                   {"reference_transfer_ms", reference->transferMs},
+                   {"reference_solve_ms", reference->solveMs},
+                   {"rel_rmse", e.relRmse},
+                   {"rel_max", e.relMax},
+                   {"mean_bias", e.meanBias},
+                   {"reference_mean_indirect", e.referenceMean}};
     }
 
+    const LightingPower power = lightingPower(mesh, direct, indirect);
     if (options.json) {
         Json out;
         out["level"] = options.level;
@@ -116,13 +221,12 @@ int runSolve(const SolveOptions& options) {
         out["resolution"] = *resolution;
         out["timings_ms"] = timings;
         out["power"] = {{"direct", power.direct}, {"indirect", power.indirect}};
-        out["reference"] = {{"tolerance", options.tolerance},
-                            {"iterations", iterations},
-                            {"converged", converged},
-                            {"nonzeros", transfer.stats().nonZeros},
-                            {"cell_pairs", transfer.stats().cellPairs},
-                            {"traced_pairs", transfer.stats().tracedPairs},
-                            {"rays", transfer.stats().rays}};
+        if (mrt)
+            out["mrt"] = mrtJson;
+        if (reference)
+            out["reference"] = referenceJson(*reference, options.tolerance);
+        if (!compare.is_null())
+            out["compare"] = compare;
         if (!options.plyPath.empty())
             out["output"] = options.plyPath;
         std::printf("%s\n", out.dump(2).c_str());
@@ -130,24 +234,33 @@ int runSolve(const SolveOptions& options) {
         std::printf("level       %s (\"%s\")\n", options.level.c_str(), level.name.c_str());
         std::printf("geometry    %zu modules, %zu vertices (resolution %d), %zu lights\n",
                     level.cells.size(), mesh.vertices().size(), *resolution, level.lights.size());
-        std::printf("method      reference: global solve, tolerance %g, CG iterations %d/%d/%d "
-                    "(R/G/B)%s\n",
-                    options.tolerance, solution.channels[0].iterations,
-                    solution.channels[1].iterations, solution.channels[2].iterations,
-                    converged ? "" : ", NOT CONVERGED");
-        std::printf("transfer    %zu non-zeros, %zu rays\n", transfer.stats().nonZeros,
-                    transfer.stats().rays);
+        if (mrt)
+            std::printf("method      mrt: %s basis, k %d, depth 0, %d module variants\n",
+                        options.basis.c_str(), mrtJson["k"].get<int>(),
+                        mrtJson["variants"].get<int>());
+        if (reference) {
+            const auto& ch = reference->solution.channels;
+            std::printf("reference   tolerance %g, CG iterations %d/%d/%d (R/G/B)%s, %zu "
+                        "non-zeros, %zu rays\n",
+                        options.tolerance, ch[0].iterations, ch[1].iterations, ch[2].iterations,
+                        reference->converged ? "" : ", NOT CONVERGED",
+                        reference->stats.nonZeros, reference->stats.rays);
+        }
         std::printf("power       direct %.4g W, indirect %.4g W (indirect/direct %.4f)\n",
                     power.direct, power.indirect,
                     power.direct > 0 ? power.indirect / power.direct : 0.0);
-        std::printf("timings ms ");
-        for (auto it = timings.begin(); it != timings.end(); ++it)
-            std::printf(" %s %.1f", it.key().c_str(), it.value().get<double>());
-        std::printf("\n");
+        printTimings(timings);
+        if (!compare.is_null())
+            std::printf("compare     rel_rmse %.4f, rel_max %.4f, mean_bias %+.4f, reference "
+                        "%.1f ms\n",
+                        compare["rel_rmse"].get<double>(), compare["rel_max"].get<double>(),
+                        compare["mean_bias"].get<double>(), compare["reference_ms"].get<double>());
         if (!options.plyPath.empty())
             std::printf("wrote       %s\n", options.plyPath.c_str());
     }
-    return converged ? kExitOk : fail(kExitRuntime, "reference solve did not converge");
+    if (reference && !reference->converged)
+        return fail(kExitRuntime, "reference solve did not converge");
+    return kExitOk;
 }
 
 } // namespace mrt::cli

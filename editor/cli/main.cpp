@@ -1,4 +1,5 @@
 // mrt: the headless command-line tool. Parses arguments and hands off to one command.
+#include "CacheFlags.h"
 #include "Commands.h"
 #include "ExitCode.h"
 
@@ -22,9 +23,39 @@ int main(int argc, char** argv) {
     SolveOptions solve;
     auto* solveCmd = app.add_subcommand("solve", "Light a level and report power and timings");
     solveCmd->add_option("level", solve.level, "Level file (JSON)")->required();
-    solveCmd->add_option("--method", solve.method, "Solver")
-        ->check(CLI::IsMember({"reference"}))
+    solveCmd->add_option("--method", solve.method, "Solver: reference (global) or mrt (modular)")
+        ->check(CLI::IsMember({"reference", "mrt"}))
         ->capture_default_str();
+    solveCmd->add_option("--k", solve.k, "MRT basis vectors per module")
+        ->check(CLI::Range(1, 1024))
+        ->capture_default_str();
+    solveCmd->add_option("--basis", solve.basis, "MRT basis: hybrid, direct or indirect")
+        ->check(CLI::IsMember({"hybrid", "direct", "indirect"}))
+        ->capture_default_str();
+    solveCmd->add_option("--depth", solve.depth, "MRT propagation depth between modules")
+        ->check(CLI::Range(0, 2))
+        ->capture_default_str();
+    solveCmd->add_flag("--compare", solve.compare,
+                       "With --method mrt: also run the reference and report the error");
+    addCacheFlags(*solveCmd, solve.cache);
+
+    PrecomputeOptions precompute;
+    auto* precomputeCmd = app.add_subcommand(
+        "precompute", "Precompute the module operators into the cache (all five types by default)");
+    precomputeCmd->add_option("--types", precompute.types,
+                              "Module types to precompute (default: all five)")
+        ->delimiter(',');
+    precomputeCmd->add_option("--level", precompute.level,
+                              "Precompute the module variants this level uses");
+    precomputeCmd->add_option("--resolution", precompute.resolution,
+                              "Quads per face edge (default 8)")
+        ->check(CLI::Range(1, 64));
+    precomputeCmd->add_option("--cell-size", precompute.cellSize, "Cell size, metres")
+        ->check(CLI::Range(0.01, 1000.0))
+        ->capture_default_str();
+    precomputeCmd->add_flag("--force", precompute.force, "Recompute even if the cache is valid");
+    precomputeCmd->add_flag("--json", precompute.json, "Print one JSON object on stdout");
+    addCacheFlags(*precomputeCmd, precompute.cache);
     solveCmd->add_flag("--json", solve.json, "Print one JSON object on stdout");
     solveCmd->add_option("-o,--output", solve.plyPath, "Write the lit mesh as PLY");
     solveCmd->add_option("--resolution", solve.resolution,
@@ -45,5 +76,7 @@ int main(int argc, char** argv) {
         return runValidate(validate);
     if (*solveCmd)
         return runSolve(solve);
+    if (*precomputeCmd)
+        return runPrecompute(precompute);
     return kExitBadInput;
 }

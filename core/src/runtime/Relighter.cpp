@@ -1,5 +1,7 @@
 #include "mrt/runtime/Relighter.h"
 
+#include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/MrtSolver.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
@@ -64,33 +66,84 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
     return base;
 }
 
-struct Relighter::State {};
+struct Relighter::State {
+    /// Cached module operators, kept across relights while resolution, cell size and folder
+    /// stay the same.
+    std::unique_ptr<ModuleCache> cache;
+};
 
 Relighter::Relighter() : m_state(std::make_unique<State>()) {}
 Relighter::~Relighter() = default;
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+} // namespace
+
 Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& level,
                                                                  const RelightSettings& settings) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
     auto lighting = std::make_shared<LevelLighting>();
+    lighting->method = settings.method;
+
+    auto t = Clock::now();
     auto mesh = std::make_shared<LevelMesh>(level, resolution);
     lighting->mesh = mesh;
+    lighting->stages["mesh"] = msSince(t);
+
+    t = Clock::now();
     RayScene scene(*mesh);
+    lighting->stages["scene"] = msSince(t);
+
+    t = Clock::now();
     lighting->direct = computeDirectIrradiance(*mesh, scene, level.lights);
-    // TODO(precompute issue): RelightMethod::Mrt runs the modular solver once it lands; until
-    // then both methods run the reference solve.
-    TransferMatrix transfer(*mesh, scene);
-    std::vector<Vec3> albedo;
-    albedo.reserve(mesh->vertices().size());
-    for (const auto& v : mesh->vertices())
-        albedo.push_back(v.albedo);
-    ReferenceSettings reference;
-    reference.tolerance = settings.tolerance;
-    lighting->indirect = solveReference(transfer, albedo, lighting->direct, reference).indirect;
-    lighting->milliseconds =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+    lighting->stages["direct"] = msSince(t);
+
+    if (settings.method == RelightMethod::Reference) {
+        t = Clock::now();
+        TransferMatrix transfer(*mesh, scene);
+        lighting->stages["transfer"] = msSince(t);
+        t = Clock::now();
+        std::vector<Vec3> albedo;
+        albedo.reserve(mesh->vertices().size());
+        for (const auto& v : mesh->vertices())
+            albedo.push_back(v.albedo);
+        ReferenceSettings reference;
+        reference.tolerance = settings.tolerance;
+        lighting->indirect = solveReference(transfer, albedo, lighting->direct, reference).indirect;
+        lighting->stages["solve"] = msSince(t);
+    } else {
+        const std::string dir =
+            settings.cacheDir.empty() ? defaultCacheDirectory() : settings.cacheDir;
+        auto basis = basisTypeFromName(settings.basis);
+        if (!basis)
+            return Error{"unknown basis \"" + settings.basis + "\""};
+        State& state = *m_state;
+        if (!state.cache || state.cache->directory() != dir ||
+            state.cache->settings().resolution != resolution ||
+            state.cache->settings().cellSize != level.cellSize) {
+            PrecomputeSettings precompute;
+            precompute.resolution = resolution;
+            precompute.cellSize = level.cellSize;
+            state.cache = std::make_unique<ModuleCache>(dir, precompute);
+        }
+        t = Clock::now();
+        const MrtSolver solver(level, *mesh, *state.cache, *basis, settings.k);
+        lighting->stages["operators"] = msSince(t);
+        MrtTimings timings;
+        lighting->indirect = solver.relight(lighting->direct, &timings);
+        lighting->stages["project"] = timings.project;
+        lighting->stages["reconstruct"] = timings.reconstruct;
+        lighting->k = solver.usedK();
+        lighting->depth = 0; // light between modules joins with the interface operators
+    }
+    lighting->milliseconds = msSince(start);
     return std::shared_ptr<const LevelLighting>(lighting);
 }
 

@@ -39,6 +39,10 @@ struct LevelLighting {
     std::vector<Vec3> direct;   ///< direct irradiance per vertex, W/m^2 RGB (with shadows)
     std::vector<Vec3> indirect; ///< indirect irradiance per vertex, W/m^2 RGB
     double milliseconds = 0;    ///< wall time of the relight
+    RelightMethod method = RelightMethod::Mrt;
+    int k = 0;                  ///< basis size MRT ran with (clamped to what the bases hold)
+    int depth = 0;              ///< propagation depth MRT ran with
+    Json stages = Json::object(); ///< wall time per stage, ms ("mesh", "direct", "project", ...)
 };
 
 /// Lights levels again and again, keeping what it can between calls (meshes, cached

@@ -1,0 +1,345 @@
+#include "mrt/precompute/ModuleCache.h"
+
+#include "mrt/util/AtomicFile.h"
+#include "mrt/util/ParallelFor.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+namespace mrt {
+
+namespace {
+
+constexpr char kMagic[8] = {'M', 'R', 'T', 'C', 'A', 'C', 'H', 'E'};
+constexpr std::size_t kHeaderBytes = 48;
+/// Largest matrix side a cache file may claim (resolution 64 gives 5 * 65^2 vertices).
+constexpr std::int64_t kMaxSide = 1 << 20;
+
+std::uint64_t fnv1a(std::string_view bytes) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+/// Appends little-endian values (this code only runs on little-endian x86-64 and ARM).
+class Writer {
+public:
+    template <typename T> void put(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        m_bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    void put(const Eigen::MatrixXd& m) {
+        put<std::int64_t>(m.rows());
+        put<std::int64_t>(m.cols());
+        m_bytes.append(reinterpret_cast<const char*>(m.data()),
+                       static_cast<std::size_t>(m.size()) * sizeof(double));
+    }
+    void put(const Eigen::VectorXd& v) {
+        put<std::int64_t>(v.size());
+        m_bytes.append(reinterpret_cast<const char*>(v.data()),
+                       static_cast<std::size_t>(v.size()) * sizeof(double));
+    }
+    std::string& bytes() { return m_bytes; }
+
+private:
+    std::string m_bytes;
+};
+
+/// Reads what Writer wrote; every read is bounds-checked and a failure sticks.
+class Reader {
+public:
+    explicit Reader(std::string_view bytes) : m_bytes(bytes) {}
+    bool ok() const { return m_ok; }
+    bool atEnd() const { return m_pos == m_bytes.size(); }
+    template <typename T> T get() {
+        T v{};
+        if (!take(&v, sizeof v))
+            m_ok = false;
+        return v;
+    }
+    Eigen::MatrixXd matrix() {
+        const auto rows = get<std::int64_t>(), cols = get<std::int64_t>();
+        if (!m_ok || rows < 0 || cols < 0 || rows > kMaxSide || cols > kMaxSide ||
+            static_cast<std::uint64_t>(rows * cols) * sizeof(double) > remaining()) {
+            m_ok = false;
+            return {};
+        }
+        Eigen::MatrixXd m(rows, cols);
+        take(m.data(), static_cast<std::size_t>(m.size()) * sizeof(double));
+        return m;
+    }
+    Eigen::VectorXd vector() {
+        const auto size = get<std::int64_t>();
+        if (!m_ok || size < 0 || size > kMaxSide ||
+            static_cast<std::uint64_t>(size) * sizeof(double) > remaining()) {
+            m_ok = false;
+            return {};
+        }
+        Eigen::VectorXd v(size);
+        take(v.data(), static_cast<std::size_t>(size) * sizeof(double));
+        return v;
+    }
+
+private:
+    std::size_t remaining() const { return m_bytes.size() - m_pos; }
+    bool take(void* out, std::size_t n) {
+        if (!m_ok || n > remaining())
+            return false;
+        std::memcpy(out, m_bytes.data() + m_pos, n);
+        m_pos += n;
+        return true;
+    }
+    std::string_view m_bytes;
+    std::size_t m_pos = 0;
+    bool m_ok = true;
+};
+
+void putVec3(Writer& w, const Vec3& v) {
+    w.put(v.x);
+    w.put(v.y);
+    w.put(v.z);
+}
+
+Vec3 getVec3(Reader& r) {
+    const double x = r.get<double>(), y = r.get<double>(), z = r.get<double>();
+    return {x, y, z};
+}
+
+std::string payloadOf(const PrecomputedModule& m) {
+    Writer w;
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(m.variant.type));
+    putVec3(w, m.variant.materials.floor);
+    putVec3(w, m.variant.materials.ceiling);
+    putVec3(w, m.variant.materials.wall);
+    w.put<std::int32_t>(m.resolution);
+    w.put<double>(m.cellSize);
+    w.put<std::uint8_t>(m.grey ? 1 : 0);
+    w.put<std::int32_t>(m.vertexCount);
+    w.put<std::int32_t>(m.priorSamples);
+    w.put<double>(m.timings.transfer);
+    w.put<double>(m.timings.prior);
+    w.put<double>(m.timings.bases);
+    for (int c = 0; c < m.channelCount(); ++c)
+        for (const ModuleBasis& b : m.bases[c]) {
+            w.put<std::uint8_t>(static_cast<std::uint8_t>(b.type));
+            w.put(b.directFromCoeff);
+            w.put(b.indirectFromCoeff);
+            w.put(b.coeffFromDirect);
+            w.put(b.singularValues);
+            w.put(b.area);
+        }
+    return std::move(w.bytes());
+}
+
+/// Parse a payload whose checksum already matched; still validates every size, so a file
+/// written by a buggy build cannot crash a reader.
+Result<PrecomputedModule> parsePayload(std::string_view payload, const std::string& path) {
+    Reader r(payload);
+    PrecomputedModule m;
+    const auto type = r.get<std::uint8_t>();
+    if (type >= kModuleTypeCount)
+        return Error{path + ": cache payload names module type " + std::to_string(type)};
+    m.variant.type = static_cast<ModuleType>(type);
+    m.variant.materials.floor = getVec3(r);
+    m.variant.materials.ceiling = getVec3(r);
+    m.variant.materials.wall = getVec3(r);
+    m.resolution = r.get<std::int32_t>();
+    m.cellSize = r.get<double>();
+    m.grey = r.get<std::uint8_t>() != 0;
+    m.vertexCount = r.get<std::int32_t>();
+    m.priorSamples = r.get<std::int32_t>();
+    m.timings.transfer = r.get<double>();
+    m.timings.prior = r.get<double>();
+    m.timings.bases = r.get<double>();
+    for (int c = 0; r.ok() && c < m.channelCount(); ++c)
+        for (std::size_t b = 0; r.ok() && b < kBasisTypeCount; ++b) {
+            ModuleBasis& basis = m.bases[c][b];
+            basis.type = static_cast<BasisType>(r.get<std::uint8_t>());
+            basis.directFromCoeff = r.matrix();
+            basis.indirectFromCoeff = r.matrix();
+            basis.coeffFromDirect = r.matrix();
+            basis.singularValues = r.vector();
+            basis.area = r.vector();
+            const auto n = m.vertexCount;
+            const auto k = basis.directFromCoeff.cols();
+            const bool shaped =
+                basis.type == kAllBasisTypes[b] && basis.directFromCoeff.rows() == n &&
+                basis.indirectFromCoeff.rows() == n && basis.indirectFromCoeff.cols() == k &&
+                (basis.coeffFromDirect.size() == 0 ||
+                 (basis.coeffFromDirect.rows() == k && basis.coeffFromDirect.cols() == n)) &&
+                basis.area.size() == n;
+            if (r.ok() && !shaped)
+                return Error{path + ": cache payload has inconsistent basis shapes"};
+        }
+    if (!r.ok() || !r.atEnd())
+        return Error{path + ": cache payload is malformed"};
+    return m;
+}
+
+} // namespace
+
+std::string defaultCacheDirectory() {
+    if (const char* dir = std::getenv("MRT_CACHE_DIR"); dir && *dir)
+        return dir;
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+        return std::string(xdg) + "/mrt-editor";
+    if (const char* home = std::getenv("HOME"); home && *home)
+        return std::string(home) + "/.cache/mrt-editor";
+    return ".mrt-cache";
+}
+
+Status writeCacheFile(const std::string& path, const PrecomputedModule& module,
+                      std::uint64_t key) {
+    const std::string payload = payloadOf(module);
+    Writer header;
+    header.bytes().append(kMagic, sizeof kMagic);
+    header.put<std::uint32_t>(kCacheFormatVersion);
+    header.put<std::uint32_t>(kTransportVersion);
+    header.put<std::uint64_t>(key);
+    header.put<std::uint64_t>(payload.size());
+    header.put<std::uint64_t>(fnv1a(payload));
+    header.put<std::uint64_t>(0); // reserved
+    static_assert(sizeof kMagic + 2 * 4 + 4 * 8 == kHeaderBytes);
+    return writeFileAtomically(path, header.bytes() + payload);
+}
+
+Result<PrecomputedModule> readCacheFile(const std::string& path, std::uint64_t expectedKey) {
+    auto bytes = readFile(path);
+    if (!bytes)
+        return Error{bytes.error()};
+    const std::string& data = *bytes;
+    if (data.size() < kHeaderBytes)
+        return Error{path + ": truncated cache file (" + std::to_string(data.size()) +
+                     " bytes, shorter than its header)"};
+    if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
+        return Error{path + ": not an mrt cache file"};
+    Reader header(std::string_view(data).substr(sizeof kMagic, kHeaderBytes - sizeof kMagic));
+    const auto format = header.get<std::uint32_t>();
+    const auto transport = header.get<std::uint32_t>();
+    const auto key = header.get<std::uint64_t>();
+    const auto size = header.get<std::uint64_t>();
+    const auto checksum = header.get<std::uint64_t>();
+    if (format != kCacheFormatVersion)
+        return Error{path + ": cache format version " + std::to_string(format) + ", expected " +
+                     std::to_string(kCacheFormatVersion)};
+    if (transport != kTransportVersion)
+        return Error{path + ": cache from transport version " + std::to_string(transport) +
+                     ", expected " + std::to_string(kTransportVersion)};
+    if (key != expectedKey) {
+        char message[96];
+        std::snprintf(message, sizeof message, ": stale cache (key %016llx, expected %016llx)",
+                      static_cast<unsigned long long>(key),
+                      static_cast<unsigned long long>(expectedKey));
+        return Error{path + message};
+    }
+    if (data.size() - kHeaderBytes != size)
+        return Error{path + ": truncated cache file (" +
+                     std::to_string(data.size() - kHeaderBytes) + " of " + std::to_string(size) +
+                     " payload bytes)"};
+    const std::string_view payload = std::string_view(data).substr(kHeaderBytes);
+    if (fnv1a(payload) != checksum)
+        return Error{path + ": corrupt cache file (checksum mismatch)"};
+    return parsePayload(payload, path);
+}
+
+ModuleCache::ModuleCache(std::string directory, PrecomputeSettings settings)
+    : m_directory(std::move(directory)), m_settings(settings) {}
+
+std::string ModuleCache::pathFor(const ModuleVariant& variant) const {
+    const Materials& m = variant.materials;
+    char text[256];
+    std::snprintf(text, sizeof text, "%a %a %a %a %a %a %a %a %a", m.floor.x, m.floor.y,
+                  m.floor.z, m.ceiling.x, m.ceiling.y, m.ceiling.z, m.wall.x, m.wall.y, m.wall.z);
+    char name[128];
+    std::snprintf(name, sizeof name, "%s-r%d-%08x.mrtc", moduleTypeName(variant.type),
+                  m_settings.resolution, static_cast<unsigned>(fnv1a(text) & 0xffffffffu));
+    return m_directory + "/" + name;
+}
+
+std::shared_ptr<const PrecomputedModule> ModuleCache::get(const ModuleVariant& variant,
+                                                          const CacheLog& log) {
+    const std::uint64_t key = precomputeKey(variant, m_settings);
+    {
+        std::lock_guard lock(m_mutex);
+        if (auto it = m_modules.find(key); it != m_modules.end())
+            return it->second;
+    }
+    auto module = loadOrCompute(variant, log);
+    std::lock_guard lock(m_mutex);
+    return m_modules.emplace(key, std::move(module)).first->second;
+}
+
+void ModuleCache::prepare(const std::vector<ModuleVariant>& variants, const CacheLog& log,
+                          const CacheProgress& progress) {
+    // Distinct variants not yet in memory.
+    std::vector<ModuleVariant> todo;
+    {
+        std::lock_guard lock(m_mutex);
+        std::set<std::uint64_t> seen;
+        for (const ModuleVariant& v : variants) {
+            const std::uint64_t key = precomputeKey(v, m_settings);
+            if (!m_modules.count(key) && seen.insert(key).second)
+                todo.push_back(v);
+        }
+    }
+    std::mutex progressMutex;
+    int done = 0;
+    if (progress)
+        progress(0, static_cast<int>(todo.size()));
+    parallelFor(todo.size(), 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            get(todo[i], log);
+            std::lock_guard lock(progressMutex);
+            ++done;
+            if (progress)
+                progress(done, static_cast<int>(todo.size()));
+        }
+    });
+}
+
+ModuleCache::Stats ModuleCache::stats() const {
+    std::lock_guard lock(m_mutex);
+    return m_stats;
+}
+
+std::shared_ptr<const PrecomputedModule> ModuleCache::loadOrCompute(const ModuleVariant& variant,
+                                                                    const CacheLog& log) {
+    const std::uint64_t key = precomputeKey(variant, m_settings);
+    const std::string path = pathFor(variant);
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec)) {
+        auto loaded = readCacheFile(path, key);
+        if (loaded && loaded->variant == variant) {
+            std::lock_guard lock(m_mutex);
+            ++m_stats.loaded;
+            return std::make_shared<const PrecomputedModule>(std::move(*loaded));
+        }
+        if (log)
+            log((loaded ? path + ": cache holds another variant" : loaded.error()) +
+                "; recomputing");
+        std::lock_guard lock(m_mutex);
+        ++m_stats.rejected;
+    }
+
+    const auto start = std::chrono::steady_clock::now();
+    auto module = std::make_shared<PrecomputedModule>(precomputeModule(variant, m_settings));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    std::filesystem::create_directories(m_directory, ec);
+    if (Status s = writeCacheFile(path, *module, key); !s && log)
+        log(s.error() + "; the precompute is kept in memory only");
+    std::lock_guard lock(m_mutex);
+    ++m_stats.computed;
+    m_stats.computeMs += ms;
+    return module;
+}
+
+} // namespace mrt

@@ -1,0 +1,89 @@
+#include "mrt/precompute/ModulePrecompute.h"
+
+#include "mrt/precompute/InModuleTransfer.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+namespace mrt {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
+}
+
+/// FNV-1a over bytes: stable across runs and machines (unlike std::hash).
+std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) {
+        h ^= p[i];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+} // namespace
+
+bool ModuleVariant::grey() const {
+    for (SurfaceGroup g : {SurfaceGroup::Floor, SurfaceGroup::Ceiling, SurfaceGroup::Wall}) {
+        const Vec3& a = materials[g];
+        if (a.x != a.y || a.y != a.z)
+            return false;
+    }
+    return true;
+}
+
+std::uint64_t precomputeKey(const ModuleVariant& variant, const PrecomputeSettings& settings) {
+    // A textual description with exact (hex-float) numbers, hashed: readable when debugging.
+    char text[768];
+    const Materials& m = variant.materials;
+    std::snprintf(text, sizeof text,
+                  "transport %u; module %s open %u; albedo %a %a %a %a %a %a %a %a %a; "
+                  "resolution %d; cell %a; prior samples %d; kmax %d floor %a truncation %a",
+                  kTransportVersion, moduleTypeName(variant.type),
+                  static_cast<unsigned>(openSidesAtRotation0(variant.type).bits), m.floor.x,
+                  m.floor.y, m.floor.z, m.ceiling.x, m.ceiling.y, m.ceiling.z, m.wall.x,
+                  m.wall.y, m.wall.z, settings.resolution, settings.cellSize,
+                  settings.prior.samples, settings.basis.kMax, settings.basis.priorFloor,
+                  settings.basis.truncation);
+    return fnv1a(text, std::strlen(text), 0xcbf29ce484222325ull);
+}
+
+PrecomputedModule precomputeModule(const ModuleVariant& variant,
+                                   const PrecomputeSettings& settings) {
+    PrecomputedModule out;
+    out.variant = variant;
+    out.resolution = settings.resolution;
+    out.cellSize = settings.cellSize;
+    out.grey = variant.grey();
+    const ModuleMesh mesh(variant.type, settings.resolution, settings.cellSize);
+    out.vertexCount = static_cast<int>(mesh.vertices().size());
+
+    auto t = std::chrono::steady_clock::now();
+    const InModuleTransfer transfer = computeInModuleTransfer(mesh, variant.materials);
+    out.timings.transfer = msSince(t);
+
+    t = std::chrono::steady_clock::now();
+    const Eigen::MatrixXd prior = buildLightingPrior(mesh, settings.prior).matrix();
+    out.priorSamples = static_cast<int>(prior.cols());
+    out.timings.prior = msSince(t);
+
+    t = std::chrono::steady_clock::now();
+    Eigen::VectorXd area(out.vertexCount);
+    for (int i = 0; i < out.vertexCount; ++i)
+        area(i) = mesh.vertices()[i].area;
+    for (int c = 0; c < out.channelCount(); ++c)
+        out.bases[c] = buildModuleBases(transfer.transfer[c], prior, area, settings.basis);
+    out.timings.bases = msSince(t);
+    return out;
+}
+
+ModuleVariant moduleVariantOf(const Level& level, int cellIndex) {
+    const Cell& cell = level.cells[cellIndex];
+    return {cell.module, cell.material.appliedTo(level.materials)};
+}
+
+} // namespace mrt
