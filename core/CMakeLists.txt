@@ -7,6 +7,16 @@ add_library(mrt_core STATIC
   src/geometry/LevelMesh.cpp
   src/level/Level.cpp
   src/level/LevelIO.cpp
+  src/level/ChangeSummary.cpp
+  src/level/LevelEdit.cpp
+  src/level/Command.cpp
+  src/level/AutoTile.cpp
+  src/level/LevelEditor.cpp
+  src/level/LevelWarnings.cpp
+  src/level/LevelFiles.cpp
+  src/level/Script.cpp
+  src/level/ScriptRunner.cpp
+  src/runtime/SurfaceQuery.cpp
   src/transport/EmbreeRayScene.cpp
   src/transport/DirectLight.cpp
   src/transport/FormFactor.cpp
@@ -19,6 +29,7 @@ add_library(mrt_core STATIC
   src/precompute/ModuleBasis.cpp
   src/precompute/ModulePrecompute.cpp
   src/precompute/ModuleCache.cpp
+  src/precompute/InterfaceField.cpp
   src/runtime/Relighter.cpp
   src/runtime/MrtSolver.cpp
   src/runtime/LightingError.cpp

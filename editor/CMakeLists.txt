@@ -4,9 +4,54 @@ add_executable(mrt
   cli/ExitCode.cpp
   cli/ValidateCommand.cpp
   cli/SolveCommand.cpp
+  cli/ScriptCommand.cpp
   cli/PrecomputeCommand.cpp
   cli/CacheFlags.cpp
   cli/ProgressBar.cpp
 )
 target_include_directories(mrt PRIVATE cli)
 target_link_libraries(mrt PRIVATE mrt_core CLI11::CLI11 mrt_warnings)
+
+# Vulkan renderer (offscreen and swapchain share one code path), `mrt render` and mrt-editor.
+if(MRT_BUILD_EDITOR)
+  add_library(mrt_render STATIC
+    render/VulkanContext.cpp
+    render/GpuBuffer.cpp
+    render/GpuImage.cpp
+    render/Camera.cpp
+    render/LevelGeometry.cpp
+    render/GiAtlas.cpp
+    render/ShadowMaps.cpp
+    render/LightCulling.cpp
+    render/Overlay.cpp
+    render/Renderer.cpp
+    render/OffscreenTarget.cpp
+    render/PngFile.cpp
+    render/SwapchainTarget.cpp
+    $<TARGET_OBJECTS:mrt_shaders>
+  )
+  target_include_directories(mrt_render PUBLIC render)
+  target_compile_definitions(mrt_render PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
+  target_link_libraries(mrt_render PUBLIC mrt_core Vulkan::Vulkan glm::glm PRIVATE PkgConfig::STB mrt_warnings)
+
+  target_sources(mrt PRIVATE cli/RenderCommand.cpp)
+  target_compile_definitions(mrt PRIVATE MRT_HAVE_RENDER)
+  target_link_libraries(mrt PRIVATE mrt_render)
+
+  add_executable(mrt-editor
+    app/main.cpp
+    app/EditorApp.cpp
+    app/RelightWorker.cpp
+    app/FileBrowser.cpp
+    app/MainMenu.cpp
+    app/PalettePanel.cpp
+    app/MapPanel.cpp
+    app/LightsPanel.cpp
+    app/ObjectsPanel.cpp
+    app/GiPanel.cpp
+    app/HelpOverlay.cpp
+    app/StatusBar.cpp
+  )
+  target_include_directories(mrt-editor PRIVATE app)
+  target_link_libraries(mrt-editor PRIVATE mrt_render PkgConfig::IMGUI glfw CLI11::CLI11 mrt_warnings)
+endif()

@@ -23,5 +23,44 @@ mrt_add_test(in_module_transfer_test)
 mrt_add_test(module_basis_test)
 mrt_add_test(module_cache_test)
 mrt_add_test(mrt_solver_test)
+mrt_add_test(interface_field_test)
+mrt_add_test(mrt_propagation_test)
 mrt_add_test(cli_test)
 add_dependencies(cli_test mrt)
+
+# Editing model: commands, undo/redo, auto-tiling, warnings, files, scripts.
+mrt_add_test(level_editor_test)
+mrt_add_test(editor_property_test)
+mrt_add_test(auto_tile_test)
+mrt_add_test(level_warnings_test)
+mrt_add_test(surface_query_test)
+mrt_add_test(level_files_test)
+mrt_add_test(script_test)
+mrt_add_test(script_cli_test)
+add_dependencies(script_cli_test mrt)
+
+# Every script under tests/scripts/ is one ctest entry, run headless through `mrt script`.
+# Saves go to the build tree; the MRT module cache too, so CI never writes to $HOME.
+file(GLOB MRT_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.json)
+foreach(script ${MRT_SCRIPTS})
+  get_filename_component(script_name ${script} NAME_WE)
+  add_test(NAME script.${script_name}
+           COMMAND mrt script --output-dir ${CMAKE_CURRENT_BINARY_DIR}/script_out/${script_name}
+                   ${script})
+  set_tests_properties(script.${script_name} PROPERTIES
+    ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/script_cache/${script_name})
+endforeach()
+
+if(MRT_BUILD_EDITOR)
+  # Offscreen renders under the validation layer (zero messages allowed); PNGs go to
+  # build/test_output/render/.
+  mrt_add_test(render_test)
+  target_link_libraries(render_test PRIVATE mrt_render)
+  target_compile_definitions(render_test PRIVATE MRT_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")
+  # mrt-editor under Xvfb driven by xdotool; skipped (77) when xvfb-run or xdotool is missing.
+  add_test(NAME gui_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_test.sh $<TARGET_FILE:mrt-editor>
+                   ${CMAKE_BINARY_DIR}/test_output/gui)
+  set_tests_properties(gui_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+    ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
+endif()

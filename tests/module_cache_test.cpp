@@ -164,15 +164,35 @@ TEST_F(ModuleCacheTest, GarbageAndUnwritableFoldersNeverCrash) {
     EXPECT_NE(lines[0].find("not an mrt cache file"), std::string::npos) << lines[0];
 
     // A folder that cannot be created (a file stands in the way): computed, kept in memory,
-    // one line says so.
+    // one line per file says so (the interface operators and the variant).
     const std::string blocker = m_dir + "/blocker";
     overwrite(blocker, "x");
     ModuleCache cache(blocker + "/sub", smallSettings());
     lines.clear();
     const auto module = cache.get(colouredCross(), [&](const std::string& l) { lines.push_back(l); });
     ASSERT_TRUE(module);
+    ASSERT_EQ(lines.size(), 2u);
+    for (const std::string& line : lines)
+        EXPECT_NE(line.find("memory only"), std::string::npos) << line;
+}
+
+TEST_F(ModuleCacheTest, InterfaceOperatorsAreCachedAndCheckedToo) {
+    fill();
+    ModuleCache first(m_dir, smallSettings());
+    const auto ops = first.interfaces();
+    EXPECT_TRUE(first.stats().interfacesLoaded);
+    const std::string path = first.interfacePath();
+    std::string bytes = slurp(path);
+    bytes[bytes.size() - 9] ^= 0x01;
+    overwrite(path, bytes);
+    ModuleCache second(m_dir, smallSettings());
+    std::vector<std::string> lines;
+    const auto again = second.interfaces([&](const std::string& l) { lines.push_back(l); });
     ASSERT_EQ(lines.size(), 1u);
-    EXPECT_NE(lines[0].find("memory only"), std::string::npos) << lines[0];
+    EXPECT_NE(lines[0].find("checksum"), std::string::npos) << lines[0];
+    EXPECT_TRUE(second.stats().interfacesComputed);
+    EXPECT_EQ(again->fieldBasis, ops->fieldBasis);
+    EXPECT_EQ(again->through[1], ops->through[1]);
 }
 
 TEST(ModuleCacheKey, ChangesWithEverythingThePrecomputeDependsOn) {
@@ -191,6 +211,8 @@ TEST(ModuleCacheKey, ChangesWithEverythingThePrecomputeDependsOn) {
     EXPECT_TRUE(changed([](auto& s, auto&) { s.prior.samples = 201; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.basis.kMax = 13; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.basis.truncation = 1e-10; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.basis = 31; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.positions = 5; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.materials.wall.z = 0.51; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.type = ModuleType::Tee; }));
 }

@@ -33,6 +33,14 @@ PrecomputeSettings settingsWithKMax(int kMax) {
     return s;
 }
 
+/// Each module on its own (a one-module level has no neighbours anyway), hybrid basis.
+MrtSettings alone(int k) {
+    MrtSettings s;
+    s.k = k;
+    s.depth = 0;
+    return s;
+}
+
 /// Relative area-weighted RMS difference, over the channels.
 double relativeError(const LevelMesh& mesh, const std::vector<Vec3>& x,
                      const std::vector<Vec3>& ref) {
@@ -70,11 +78,11 @@ TEST(MrtSolver, FullRankOnAPriorLightMatchesTheReference) {
     for (int rotation : {0, 90, 180}) {
         const Level level = oneModule(rotation, priorLight);
         const test::Solved ref = test::solveLevel(level, kResolution, 1e-12);
-        const MrtSolver solver(level, ref.mesh, cache, BasisType::Hybrid, 100000);
+        const MrtSolver solver(level, ref.mesh, cache, alone(100000));
         EXPECT_EQ(solver.usedK(), cache.get(moduleVariantOf(level, 0))
                                       ->basis(0, BasisType::Hybrid)
                                       .kMax());
-        const std::vector<Vec3> mrt = solver.relight(ref.direct);
+        const std::vector<Vec3> mrt = solver.relight(ref.direct).indirect;
         // Float operators: a few 1e-7 per product, summed over a few hundred terms.
         EXPECT_LT(relativeError(ref.mesh, mrt, ref.solution.indirect), 2e-5)
             << "rotation " << rotation;
@@ -89,9 +97,9 @@ TEST(MrtSolver, HeldOutLightErrorIsTheBasisTruncationError) {
     for (int rotation : {0, 270}) {
         const Level level = oneModule(rotation, heldOut);
         const test::Solved ref = test::solveLevel(level, kResolution, 1e-12);
-        const MrtSolver solver(level, ref.mesh, cache, BasisType::Hybrid, 8);
+        const MrtSolver solver(level, ref.mesh, cache, alone(8));
         ASSERT_EQ(solver.usedK(), 8);
-        const std::vector<Vec3> mrt = solver.relight(ref.direct);
+        const std::vector<Vec3> mrt = solver.relight(ref.direct).indirect;
         const double levelError = relativeError(ref.mesh, mrt, ref.solution.indirect);
 
         // The same truncation measured on the basis alone, in double, in the module frame.
@@ -124,8 +132,8 @@ TEST(MrtSolver, ErrorFallsWithKOnAHeldOutLight) {
     const test::Solved ref = test::solveLevel(level, kResolution, 1e-12);
     double previous = 1e9;
     for (int k : {1, 2, 4, 8, 16, 32, 64}) {
-        const MrtSolver solver(level, ref.mesh, cache, BasisType::Hybrid, k);
-        const LightingError e = compareLighting(ref.mesh, solver.relight(ref.direct),
+        const MrtSolver solver(level, ref.mesh, cache, alone(k));
+        const LightingError e = compareLighting(ref.mesh, solver.relight(ref.direct).indirect,
                                                 ref.solution.indirect);
         EXPECT_LE(e.relRmse, previous * (1 + 1e-4)) << "k " << k;
         previous = e.relRmse;

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Write a sample maze level: a deterministic random spanning-tree maze with a few loops.
 
-Usage: tools/make_maze.py WIDTH DEPTH SEED LIGHTS OUT.json [NAME]
+Usage: tools/make_maze.py [--loops N] WIDTH DEPTH SEED LIGHTS OUT.json [NAME]
 Each cell's module type and rotation follow from which neighbours it connects to.
+--loops N adds exactly N extra links (loops) to the spanning tree; without it, WIDTH*DEPTH//10
+random tries add a few (the sample mazes were made that way).
 """
 import json
 import random
@@ -27,9 +29,14 @@ def module_for(open_sides):
 
 
 def main():
-    width, depth, seed, lights = map(int, sys.argv[1:5])
-    out = sys.argv[5]
-    name = sys.argv[6] if len(sys.argv) > 6 else f"Maze {width}x{depth}"
+    args = sys.argv[1:]
+    loops = None
+    if args and args[0] == "--loops":
+        loops = int(args[1])
+        args = args[2:]
+    width, depth, seed, lights = map(int, args[0:4])
+    out = args[4]
+    name = args[5] if len(args) > 5 else f"Maze {width}x{depth}"
     rng = random.Random(seed)
     links = {(x, z): set() for x in range(width) for z in range(depth)}
     stack, seen = [(0, 0)], {(0, 0)}
@@ -47,13 +54,25 @@ def main():
         seen.add(n)
         stack.append(n)
     # A few loops, so light has more than one way around.
-    for _ in range(max(1, width * depth // 10)):
-        x, z = rng.randrange(width), rng.randrange(depth)
-        s = rng.choice(SIDES)
-        n = (x + STEP[s][0], z + STEP[s][1])
-        if n in links:
-            links[(x, z)].add(s)
-            links[n].add(SIDES[(SIDES.index(s) + 2) % 4])
+    if loops is None:
+        for _ in range(max(1, width * depth // 10)):
+            x, z = rng.randrange(width), rng.randrange(depth)
+            s = rng.choice(SIDES)
+            n = (x + STEP[s][0], z + STEP[s][1])
+            if n in links:
+                links[(x, z)].add(s)
+                links[n].add(SIDES[(SIDES.index(s) + 2) % 4])
+    else:
+        # Exactly `loops` new links (each adds one loop to the tree).
+        added = 0
+        while added < loops:
+            x, z = rng.randrange(width), rng.randrange(depth)
+            s = rng.choice(SIDES)
+            n = (x + STEP[s][0], z + STEP[s][1])
+            if n in links and s not in links[(x, z)]:
+                links[(x, z)].add(s)
+                links[n].add(SIDES[(SIDES.index(s) + 2) % 4])
+                added += 1
     cells = []
     for z in range(depth):
         for x in range(width):

@@ -16,6 +16,21 @@ void addCacheFlags(CLI::App& command, CacheOptions& options) {
                     "Light samples of the prior, summed over the five types")
         ->check(CLI::Range(5, 1000000))
         ->capture_default_str();
+    command
+        .add_option("--field-positions", options.fieldPositions,
+                    "Interface light field: position bins per edge of an opening")
+        ->check(CLI::Range(1, 16))
+        ->capture_default_str();
+    command
+        .add_option("--field-directions", options.fieldDirections,
+                    "Interface light field: direction bins per edge of the hemisphere square")
+        ->check(CLI::Range(1, 16))
+        ->capture_default_str();
+    command
+        .add_option("--field-basis", options.fieldBasis,
+                    "Interface light field: SVD basis vectors kept")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str();
 }
 
 std::string cacheDirectory(const CacheOptions& options) {
@@ -29,6 +44,9 @@ PrecomputeSettings precomputeSettings(const CacheOptions& options, int resolutio
     s.cellSize = cellSize;
     s.basis.kMax = options.kMax;
     s.prior.samples = options.samples;
+    s.interfaces.positions = options.fieldPositions;
+    s.interfaces.directions = options.fieldDirections;
+    s.interfaces.basis = options.fieldBasis;
     return s;
 }
 

@@ -19,6 +19,9 @@ struct CacheOptions {
     std::string dir;     ///< empty: $MRT_CACHE_DIR, else the per-user cache folder
     int kMax = 64;       ///< basis vectors precomputed per module
     int samples = 2520;  ///< light samples of the prior, summed over the five types
+    int fieldPositions = 4;  ///< interface light field: position bins per edge
+    int fieldDirections = 4; ///< interface light field: direction bins per edge
+    int fieldBasis = 32;     ///< interface light field: SVD basis size
 };
 
 /// Options of `mrt solve`.
@@ -32,7 +35,8 @@ struct SolveOptions {
     // MRT
     int k = 16;
     std::string basis = "hybrid";
-    int depth = 0;
+    int depth = 2;
+    double bounceTolerance = 1e-4; ///< MRT bounce loop: stop when the fields change less
     bool compare = false; ///< also run the reference and report the error
     CacheOptions cache;
 };
@@ -48,12 +52,41 @@ struct PrecomputeOptions {
     CacheOptions cache;
 };
 
+/// Options of `mrt render` (built with MRT_BUILD_EDITOR).
+struct RenderOptions {
+    std::string level;
+    std::string output;
+    unsigned width = 1280, height = 720;
+    std::string view = "full";          ///< full, direct, indirect, albedo, error, wireframe
+    std::vector<float> cameraPos;       ///< empty: frame the level from above at an angle
+    std::vector<float> cameraTarget;    ///< empty: the level's centre
+    double exposure = 1.0;
+    int shadowMapSize = 512;
+    bool noOverlay = false;             ///< no grid, no light gizmos
+    bool validation = false;            ///< enable the Vulkan validation layer
+    // Relight settings; unset values come from the level's settings, then the defaults.
+    std::string method;                 ///< "mrt" or "reference"
+    int resolution = 0;
+    int k = 0;
+    int depth = -1;
+    std::string basis;
+    double tolerance = 0;
+};
+
+/// Options of `mrt script`.
+struct ScriptCommandOptions {
+    std::vector<std::string> files;
+    std::string outputDir; ///< empty: saves go beside each script; else here (one folder per script)
+};
+
 /// The tessellation to use: the flag (when > 0), else the level's settings.resolution, else
 /// the default; `path` names the file in errors.
 Result<int> levelResolution(const Level& level, int flag, const std::string& path);
 
 int runValidate(const ValidateOptions& options);
+int runScript(const ScriptCommandOptions& options);
 int runSolve(const SolveOptions& options);
 int runPrecompute(const PrecomputeOptions& options);
+int runRender(const RenderOptions& options);
 
 } // namespace mrt::cli

@@ -122,10 +122,6 @@ int runSolve(const SolveOptions& options) {
     const auto basis = basisTypeFromName(options.basis);
     if (mrt && !basis)
         return fail(kExitBadInput, "--basis: expected hybrid, direct or indirect");
-    if (mrt && options.depth != 0)
-        return fail(kExitBadInput, "--depth " + std::to_string(options.depth) +
-                                       ": light between modules needs the interface operators; "
-                                       "this build relights each module on its own (--depth 0)");
 
     Json timings = Json::object();
     auto t = Clock::now();
@@ -146,36 +142,54 @@ int runSolve(const SolveOptions& options) {
     std::vector<Vec3> indirect;
     std::optional<ReferenceRun> reference;
     Json mrtJson;
+    int iterations = 0, neighbourLinks = 0, throughLinks = 0, usedK = 0, variantCount = 0;
+    bool bounceConverged = true;
     if (mrt) {
         // Fetch (or precompute on first use) the operators of every module variant.
         ModuleCache cache(cacheDirectory(options.cache),
                           precomputeSettings(options.cache, *resolution, level.cellSize));
         ProgressBar bar("precompute");
         t = Clock::now();
-        const MrtSolver solver(level, mesh, cache, *basis, options.k,
-                               [&](const std::string& line) {
-                                   bar.finish();
-                                   std::fprintf(stderr, "mrt: %s\n", line.c_str());
-                               });
+        MrtSettings settings;
+        settings.basis = *basis;
+        settings.k = options.k;
+        settings.depth = options.depth;
+        settings.tolerance = options.bounceTolerance;
+        const MrtSolver solver(level, mesh, cache, settings, [&](const std::string& line) {
+            bar.finish();
+            std::fprintf(stderr, "mrt: %s\n", line.c_str());
+        });
         bar.finish();
         timings["operators"] = msSince(t);
         const auto relightStart = Clock::now();
-        MrtTimings stages;
-        indirect = solver.relight(direct, &stages);
+        MrtResult result = solver.relight(direct);
         const double relightMs = msSince(relightStart);
-        timings["project"] = stages.project;
-        timings["reconstruct"] = stages.reconstruct;
+        indirect = std::move(result.indirect);
+        timings["project"] = result.timings.project;
+        timings["propagate"] = result.timings.propagate;
+        timings["reconstruct"] = result.timings.reconstruct;
         timings["gi"] = relightMs;
+        iterations = result.iterations;
+        bounceConverged = result.converged;
+        neighbourLinks = solver.neighbourLinks();
+        throughLinks = solver.throughLinks();
+        usedK = solver.usedK();
+        variantCount = solver.variantCount();
         const ModuleCache::Stats cs = cache.stats();
         mrtJson = {{"basis", basisTypeName(*basis)},
-                   {"k", solver.usedK()},
-                   {"k_requested", solver.requestedK()},
-                   {"depth", 0},
-                   {"variants", solver.variantCount()},
+                   {"k", usedK},
+                   {"k_requested", options.k},
+                   {"depth", options.depth},
+                   {"iterations", iterations},
+                   {"converged", bounceConverged},
+                   {"bounce_tolerance", options.bounceTolerance},
+                   {"variants", variantCount},
+                   {"links", {{"neighbour", neighbourLinks}, {"through", throughLinks}}},
                    {"cache",
                     {{"directory", cache.directory()},
                      {"loaded", cs.loaded},
                      {"computed", cs.computed},
+                     {"interfaces", cs.interfacesComputed ? "computed" : "loaded"},
                      {"rejected", cs.rejected},
                      {"compute_ms", cs.computeMs}}}};
     } else {
@@ -221,8 +235,10 @@ int runSolve(const SolveOptions& options) {
         out["resolution"] = *resolution;
         out["timings_ms"] = timings;
         out["power"] = {{"direct", power.direct}, {"indirect", power.indirect}};
-        if (mrt)
+        if (mrt) {
+            out["iterations"] = iterations;
             out["mrt"] = mrtJson;
+        }
         if (reference)
             out["reference"] = referenceJson(*reference, options.tolerance);
         if (!compare.is_null())
@@ -235,9 +251,10 @@ int runSolve(const SolveOptions& options) {
         std::printf("geometry    %zu modules, %zu vertices (resolution %d), %zu lights\n",
                     level.cells.size(), mesh.vertices().size(), *resolution, level.lights.size());
         if (mrt)
-            std::printf("method      mrt: %s basis, k %d, depth 0, %d module variants\n",
-                        options.basis.c_str(), mrtJson["k"].get<int>(),
-                        mrtJson["variants"].get<int>());
+            std::printf("method      mrt: %s basis, k %d, depth %d, %d module variants, %d "
+                        "bounce iterations%s\n",
+                        options.basis.c_str(), usedK, options.depth, variantCount, iterations,
+                        bounceConverged ? "" : " (NOT CONVERGED)");
         if (reference) {
             const auto& ch = reference->solution.channels;
             std::printf("reference   tolerance %g, CG iterations %d/%d/%d (R/G/B)%s, %zu "

@@ -20,6 +20,13 @@ int main(int argc, char** argv) {
     auto* validateCmd = app.add_subcommand("validate", "Check a level file; exit 0 valid, 2 not");
     validateCmd->add_option("level", validate.level, "Level file (JSON)")->required();
 
+    ScriptCommandOptions script;
+    auto* scriptCmd = app.add_subcommand(
+        "script", "Run edit scripts headless; exit 0 all pass, 1 a step failed, 2 invalid script");
+    scriptCmd->add_option("files", script.files, "Script files (mrt-script JSON)")->required();
+    scriptCmd->add_option("--output-dir", script.outputDir,
+                          "Folder for the scripts' saves (default: beside each script)");
+
     SolveOptions solve;
     auto* solveCmd = app.add_subcommand("solve", "Light a level and report power and timings");
     solveCmd->add_option("level", solve.level, "Level file (JSON)")->required();
@@ -32,8 +39,13 @@ int main(int argc, char** argv) {
     solveCmd->add_option("--basis", solve.basis, "MRT basis: hybrid, direct or indirect")
         ->check(CLI::IsMember({"hybrid", "direct", "indirect"}))
         ->capture_default_str();
-    solveCmd->add_option("--depth", solve.depth, "MRT propagation depth between modules")
-        ->check(CLI::Range(0, 2))
+    solveCmd->add_option("--depth", solve.depth,
+                         "MRT propagation: 0 alone, 1 neighbours, 2 two cells away (3, 4 farther)")
+        ->check(CLI::Range(0, 4))
+        ->capture_default_str();
+    solveCmd->add_option("--bounce-tolerance", solve.bounceTolerance,
+                         "MRT: stop the bounce loop between modules at this relative change")
+        ->check(CLI::Range(1e-12, 0.5))
         ->capture_default_str();
     solveCmd->add_flag("--compare", solve.compare,
                        "With --method mrt: also run the reference and report the error");
@@ -65,6 +77,34 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1e-12, 0.5))
         ->capture_default_str();
 
+#ifdef MRT_HAVE_RENDER
+    RenderOptions render;
+    auto* renderCmd = app.add_subcommand("render", "Render a level to PNG offscreen (no display needed)");
+    renderCmd->add_option("level", render.level, "Level file (JSON)")->required();
+    renderCmd->add_option("-o,--output", render.output, "PNG to write")->required();
+    renderCmd->add_option("--width", render.width, "Image width")->check(CLI::Range(16, 8192))->capture_default_str();
+    renderCmd->add_option("--height", render.height, "Image height")->check(CLI::Range(16, 8192))->capture_default_str();
+    renderCmd->add_option("--view", render.view, "View mode")
+        ->check(CLI::IsMember({"full", "direct", "indirect", "albedo", "error", "wireframe"}))
+        ->capture_default_str();
+    renderCmd->add_option("--camera-pos", render.cameraPos, "Camera position X,Y,Z (metres)")
+        ->expected(3)->delimiter(',');
+    renderCmd->add_option("--camera-target", render.cameraTarget, "Camera target X,Y,Z (metres)")
+        ->expected(3)->delimiter(',');
+    renderCmd->add_option("--exposure", render.exposure, "Linear exposure scale")->capture_default_str();
+    renderCmd->add_option("--shadow-size", render.shadowMapSize, "Shadow cube face size (texels)")
+        ->check(CLI::Range(32, 4096))->capture_default_str();
+    renderCmd->add_flag("--no-overlay", render.noOverlay, "No grid and no light gizmos");
+    renderCmd->add_flag("--validation", render.validation, "Enable the Vulkan validation layer");
+    renderCmd->add_option("--method", render.method, "Solver (default: settings.method, else mrt)")
+        ->check(CLI::IsMember({"mrt", "reference"}));
+    renderCmd->add_option("--resolution", render.resolution, "Quads per face edge")->check(CLI::Range(1, 64));
+    renderCmd->add_option("--k", render.k, "MRT basis size per module")->check(CLI::Range(1, 1024));
+    renderCmd->add_option("--depth", render.depth, "MRT propagation depth")->check(CLI::Range(0, 2));
+    renderCmd->add_option("--basis", render.basis, "MRT basis")->check(CLI::IsMember({"hybrid", "direct", "indirect"}));
+    renderCmd->add_option("--tolerance", render.tolerance, "Solver tolerance")->check(CLI::Range(1e-12, 0.5));
+#endif
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -74,9 +114,15 @@ int main(int argc, char** argv) {
     mrt::setWorkerThreadCount(threads);
     if (*validateCmd)
         return runValidate(validate);
+    if (*scriptCmd)
+        return runScript(script);
     if (*solveCmd)
         return runSolve(solve);
     if (*precomputeCmd)
         return runPrecompute(precompute);
+#ifdef MRT_HAVE_RENDER
+    if (*renderCmd)
+        return runRender(render);
+#endif
     return kExitBadInput;
 }

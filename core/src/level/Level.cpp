@@ -32,6 +32,19 @@ int Level::findCell(int x, int z) const {
     return -1;
 }
 
+bool Light::operator==(const Light& o) const {
+    if (type != o.type || position != o.position || intensity != o.intensity || extra != o.extra)
+        return false;
+    return type != LightType::Spot ||
+           (direction == o.direction && innerAngle == o.innerAngle && outerAngle == o.outerAngle);
+}
+
+bool Level::operator==(const Level& o) const {
+    return name == o.name && cellSize == o.cellSize && materials == o.materials &&
+           materials.extra == o.materials.extra && cells == o.cells && lights == o.lights &&
+           objects == o.objects && settings == o.settings && extra == o.extra;
+}
+
 Vec3 Level::albedo(int cellIndex, SurfaceGroup group) const {
     MRT_CHECK(cellIndex >= 0 && static_cast<std::size_t>(cellIndex) < cells.size(),
               "cell index %d out of range (%zu cells)", cellIndex, cells.size());

@@ -178,6 +178,12 @@ public:
     explicit LevelReader(const std::string& source) : m_source(source) {}
 
     bool readLevel(const Json& root, Level& level);
+    bool readOneLight(const Json& j, const std::string& path, Light& light) {
+        return readLight(j, path, light);
+    }
+    bool readOneObject(const Json& j, const std::string& path, Object& object) {
+        return readObject(j, path, object);
+    }
     Error takeError() { return std::move(m_error); }
 
 private:
@@ -682,6 +688,62 @@ Json levelToJson(const Level& level) {
 
     appendExtra(j, level.extra);
     return j;
+}
+
+namespace {
+
+/// First difference between two JSON values below `path`, or empty.
+std::string jsonDifference(const Json& a, const Json& b, const std::string& path) {
+    if (a == b)
+        return {};
+    const std::string where = path.empty() ? "(top level)" : path;
+    if (a.is_object() && b.is_object()) {
+        for (auto it = a.begin(); it != a.end(); ++it) {
+            auto other = b.find(it.key());
+            if (other == b.end())
+                return childPath(path, it.key()) + ": " + oneLineText(it.value()) + " vs (missing)";
+            if (std::string d = jsonDifference(it.value(), *other, childPath(path, it.key()));
+                !d.empty())
+                return d;
+        }
+        for (auto it = b.begin(); it != b.end(); ++it)
+            if (!a.contains(it.key()))
+                return childPath(path, it.key()) + ": (missing) vs " + oneLineText(it.value());
+        return where + ": same keys in a different order";
+    }
+    if (a.is_array() && b.is_array()) {
+        for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+            if (std::string d = jsonDifference(a[i], b[i], indexPath(path, i)); !d.empty())
+                return d;
+        return where + ": " + std::to_string(a.size()) + " elements vs " + std::to_string(b.size());
+    }
+    return where + ": " + oneLineText(a) + " vs " + oneLineText(b);
+}
+
+} // namespace
+
+std::string levelDifference(const Level& a, const Level& b) {
+    if (a == b)
+        return {};
+    std::string d = jsonDifference(levelToJson(a), levelToJson(b), "");
+    // Levels can differ where their saved form cannot show it (a key both writes, for one).
+    return d.empty() ? "levels differ in a way their saved form does not show" : d;
+}
+
+Result<Light> parseLight(const Json& json, const std::string& source, const std::string& path) {
+    Light light;
+    LevelReader reader(source);
+    if (!reader.readOneLight(json, path, light))
+        return reader.takeError();
+    return light;
+}
+
+Result<Object> parseObject(const Json& json, const std::string& source, const std::string& path) {
+    Object object;
+    LevelReader reader(source);
+    if (!reader.readOneObject(json, path, object))
+        return reader.takeError();
+    return object;
 }
 
 Status saveLevel(const Level& level, const std::string& path) {

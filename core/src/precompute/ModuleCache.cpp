@@ -195,9 +195,11 @@ std::string defaultCacheDirectory() {
     return ".mrt-cache";
 }
 
-Status writeCacheFile(const std::string& path, const PrecomputedModule& module,
-                      std::uint64_t key) {
-    const std::string payload = payloadOf(module);
+namespace {
+
+/// Header + payload, written atomically.
+Status writeCachePayload(const std::string& path, const std::string& payload,
+                         std::uint64_t key) {
     Writer header;
     header.bytes().append(kMagic, sizeof kMagic);
     header.put<std::uint32_t>(kCacheFormatVersion);
@@ -210,7 +212,9 @@ Status writeCacheFile(const std::string& path, const PrecomputedModule& module,
     return writeFileAtomically(path, header.bytes() + payload);
 }
 
-Result<PrecomputedModule> readCacheFile(const std::string& path, std::uint64_t expectedKey) {
+/// The checked payload of a cache file: magic, versions, key, size and checksum.
+Result<std::string> readCachePayload(const std::string& path, std::uint64_t expectedKey) {
+
     auto bytes = readFile(path);
     if (!bytes)
         return Error{bytes.error()};
@@ -246,7 +250,75 @@ Result<PrecomputedModule> readCacheFile(const std::string& path, std::uint64_t e
     const std::string_view payload = std::string_view(data).substr(kHeaderBytes);
     if (fnv1a(payload) != checksum)
         return Error{path + ": corrupt cache file (checksum mismatch)"};
-    return parsePayload(payload, path);
+    return std::string(payload);
+}
+
+} // namespace
+
+Status writeCacheFile(const std::string& path, const PrecomputedModule& module,
+                      std::uint64_t key) {
+    return writeCachePayload(path, payloadOf(module), key);
+}
+
+Result<PrecomputedModule> readCacheFile(const std::string& path, std::uint64_t expectedKey) {
+    auto payload = readCachePayload(path, expectedKey);
+    if (!payload)
+        return Error{payload.error()};
+    return parsePayload(*payload, path);
+}
+
+Status writeInterfaceFile(const std::string& path, const InterfaceOperators& ops,
+                          std::uint64_t key) {
+    Writer w;
+    w.put<std::int32_t>(ops.settings.positions);
+    w.put<std::int32_t>(ops.settings.directions);
+    w.put<std::int32_t>(ops.settings.basis);
+    w.put<std::int32_t>(ops.settings.raysPerBin);
+    w.put(ops.fieldBasis);
+    w.put(ops.fieldSingularValues);
+    for (int t = 0; t < kModuleTypeCount; ++t)
+        for (int side = 0; side < 4; ++side) {
+            w.put(ops.fieldFromRadiosity[t][side]);
+            w.put(ops.irradianceFromField[t][side]);
+        }
+    for (const auto& m : ops.through)
+        w.put(m);
+    return writeCachePayload(path, w.bytes(), key);
+}
+
+Result<InterfaceOperators> readInterfaceFile(const std::string& path, std::uint64_t expectedKey) {
+    auto payload = readCachePayload(path, expectedKey);
+    if (!payload)
+        return Error{payload.error()};
+    Reader r(*payload);
+    InterfaceOperators ops;
+    ops.settings.positions = r.get<std::int32_t>();
+    ops.settings.directions = r.get<std::int32_t>();
+    ops.settings.basis = r.get<std::int32_t>();
+    ops.settings.raysPerBin = r.get<std::int32_t>();
+    ops.fieldBasis = r.matrix();
+    ops.fieldSingularValues = r.vector();
+    const Eigen::Index f = ops.fieldBasis.cols();
+    bool shaped = r.ok() && ops.fieldBasis.rows() == ops.settings.binCount();
+    for (int t = 0; t < kModuleTypeCount; ++t)
+        for (int side = 0; side < 4; ++side) {
+            ops.fieldFromRadiosity[t][side] = r.matrix();
+            ops.irradianceFromField[t][side] = r.matrix();
+            const auto& out = ops.fieldFromRadiosity[t][side];
+            const auto& in = ops.irradianceFromField[t][side];
+            const bool open = openSidesAtRotation0(static_cast<ModuleType>(t))
+                                  .has(static_cast<Side>(side));
+            shaped = shaped && (open ? out.rows() == f && in.cols() == f &&
+                                           out.cols() == in.rows()
+                                     : out.size() == 0 && in.size() == 0);
+        }
+    for (auto& m : ops.through) {
+        m = r.matrix();
+        shaped = shaped && m.rows() == f && m.cols() == f;
+    }
+    if (!r.ok() || !r.atEnd() || !shaped)
+        return Error{path + ": cache payload is malformed"};
+    return ops;
 }
 
 ModuleCache::ModuleCache(std::string directory, PrecomputeSettings settings)
@@ -261,6 +333,48 @@ std::string ModuleCache::pathFor(const ModuleVariant& variant) const {
     std::snprintf(name, sizeof name, "%s-r%d-%08x.mrtc", moduleTypeName(variant.type),
                   m_settings.resolution, static_cast<unsigned>(fnv1a(text) & 0xffffffffu));
     return m_directory + "/" + name;
+}
+
+std::string ModuleCache::interfacePath() const {
+    char name[64];
+    std::snprintf(name, sizeof name, "interfaces-r%d.mrtc", m_settings.resolution);
+    return m_directory + "/" + name;
+}
+
+std::shared_ptr<const InterfaceOperators> ModuleCache::interfaces(const CacheLog& log) {
+    std::lock_guard interfaceLock(m_interfaceMutex);
+    if (m_interfaces)
+        return m_interfaces;
+    const std::uint64_t key = interfaceKey(m_settings);
+    const std::string path = interfacePath();
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec)) {
+        auto loaded = readInterfaceFile(path, key);
+        if (loaded) {
+            m_interfaces = std::make_shared<const InterfaceOperators>(std::move(*loaded));
+            std::lock_guard lock(m_mutex);
+            m_stats.interfacesLoaded = true;
+            return m_interfaces;
+        }
+        if (log)
+            log(loaded.error() + "; recomputing");
+        std::lock_guard lock(m_mutex);
+        ++m_stats.rejected;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    m_interfaces = std::make_shared<const InterfaceOperators>(
+        computeInterfaceOperators(m_settings.resolution, m_settings.cellSize,
+                                  m_settings.interfaces, m_settings.prior.samples));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    std::filesystem::create_directories(m_directory, ec);
+    if (Status s = writeInterfaceFile(path, *m_interfaces, key); !s && log)
+        log(s.error() + "; the precompute is kept in memory only");
+    std::lock_guard lock(m_mutex);
+    m_stats.interfacesComputed = true;
+    m_stats.computeMs += ms;
+    return m_interfaces;
 }
 
 std::shared_ptr<const PrecomputedModule> ModuleCache::get(const ModuleVariant& variant,
@@ -289,17 +403,26 @@ void ModuleCache::prepare(const std::vector<ModuleVariant>& variants, const Cach
                 todo.push_back(v);
         }
     }
+    // The interface operators first: every variant's prior includes the light they inject.
+    const bool needInterfaces = !m_interfaces;
+    const int total = static_cast<int>(todo.size()) + (needInterfaces ? 1 : 0);
     std::mutex progressMutex;
     int done = 0;
     if (progress)
-        progress(0, static_cast<int>(todo.size()));
+        progress(0, total);
+    interfaces(log);
+    if (needInterfaces) {
+        done = 1;
+        if (progress)
+            progress(done, total);
+    }
     parallelFor(todo.size(), 1, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
             get(todo[i], log);
             std::lock_guard lock(progressMutex);
             ++done;
             if (progress)
-                progress(done, static_cast<int>(todo.size()));
+                progress(done, total);
         }
     });
 }
@@ -328,8 +451,10 @@ std::shared_ptr<const PrecomputedModule> ModuleCache::loadOrCompute(const Module
         ++m_stats.rejected;
     }
 
+    const auto ops = interfaces(log);
     const auto start = std::chrono::steady_clock::now();
-    auto module = std::make_shared<PrecomputedModule>(precomputeModule(variant, m_settings));
+    auto module =
+        std::make_shared<PrecomputedModule>(precomputeModule(variant, m_settings, ops.get()));
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
             .count();

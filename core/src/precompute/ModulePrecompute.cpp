@@ -42,18 +42,34 @@ std::uint64_t precomputeKey(const ModuleVariant& variant, const PrecomputeSettin
     const Materials& m = variant.materials;
     std::snprintf(text, sizeof text,
                   "transport %u; module %s open %u; albedo %a %a %a %a %a %a %a %a %a; "
-                  "resolution %d; cell %a; prior samples %d; kmax %d floor %a truncation %a",
+                  "resolution %d; cell %a; prior samples %d; kmax %d floor %a truncation %a; "
+                  "interfaces %d %d %d %d",
                   kTransportVersion, moduleTypeName(variant.type),
                   static_cast<unsigned>(openSidesAtRotation0(variant.type).bits), m.floor.x,
                   m.floor.y, m.floor.z, m.ceiling.x, m.ceiling.y, m.ceiling.z, m.wall.x,
                   m.wall.y, m.wall.z, settings.resolution, settings.cellSize,
                   settings.prior.samples, settings.basis.kMax, settings.basis.priorFloor,
-                  settings.basis.truncation);
+                  settings.basis.truncation, settings.interfaces.positions,
+                  settings.interfaces.directions, settings.interfaces.basis,
+                  settings.interfaces.raysPerBin);
+    return fnv1a(text, std::strlen(text), 0xcbf29ce484222325ull);
+}
+
+std::uint64_t interfaceKey(const PrecomputeSettings& settings) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "interfaces; transport %u; resolution %d; cell %a; prior samples %d; "
+                  "positions %d directions %d basis %d rays %d",
+                  kTransportVersion, settings.resolution, settings.cellSize,
+                  settings.prior.samples, settings.interfaces.positions,
+                  settings.interfaces.directions, settings.interfaces.basis,
+                  settings.interfaces.raysPerBin);
     return fnv1a(text, std::strlen(text), 0xcbf29ce484222325ull);
 }
 
 PrecomputedModule precomputeModule(const ModuleVariant& variant,
-                                   const PrecomputeSettings& settings) {
+                                   const PrecomputeSettings& settings,
+                                   const InterfaceOperators* interfaces) {
     PrecomputedModule out;
     out.variant = variant;
     out.resolution = settings.resolution;
@@ -67,7 +83,25 @@ PrecomputedModule precomputeModule(const ModuleVariant& variant,
     out.timings.transfer = msSince(t);
 
     t = std::chrono::steady_clock::now();
-    const Eigen::MatrixXd prior = buildLightingPrior(mesh, settings.prior).matrix();
+    LightingPrior lightingPrior = buildLightingPrior(mesh, settings.prior);
+    if (interfaces) {
+        // Light arriving through each open side: Pin of every field basis vector.
+        std::vector<Eigen::VectorXd> injected;
+        for (Side side : kAllSides) {
+            const Eigen::MatrixXd& pin =
+                interfaces->irradianceFromField[static_cast<int>(variant.type)]
+                                               [static_cast<int>(side)];
+            for (Eigen::Index j = 0; j < pin.cols(); ++j)
+                if (pin.col(j).norm() > 0)
+                    injected.push_back(pin.col(j));
+        }
+        PriorSampleSet set{"interfaces",
+                           Eigen::MatrixXd(mesh.vertices().size(), injected.size())};
+        for (std::size_t c = 0; c < injected.size(); ++c)
+            set.columns.col(static_cast<Eigen::Index>(c)) = injected[c];
+        lightingPrior.append(std::move(set));
+    }
+    const Eigen::MatrixXd prior = lightingPrior.matrix();
     out.priorSamples = static_cast<int>(prior.cols());
     out.timings.prior = msSince(t);
 

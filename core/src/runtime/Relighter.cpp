@@ -45,7 +45,7 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
     auto k = readInt(json, "k", context, 1, 1024, base.k);
     if (!k)
         return Error{k.error()};
-    auto depth = readInt(json, "depth", context, 0, 2, base.depth);
+    auto depth = readInt(json, "depth", context, 0, 4, base.depth);
     if (!depth)
         return Error{depth.error()};
     base.resolution = *resolution;
@@ -134,14 +134,21 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             state.cache = std::make_unique<ModuleCache>(dir, precompute);
         }
         t = Clock::now();
-        const MrtSolver solver(level, *mesh, *state.cache, *basis, settings.k);
+        MrtSettings mrt;
+        mrt.basis = *basis;
+        mrt.k = settings.k;
+        mrt.depth = settings.depth;
+        mrt.tolerance = settings.tolerance;
+        const MrtSolver solver(level, *mesh, *state.cache, mrt);
         lighting->stages["operators"] = msSince(t);
-        MrtTimings timings;
-        lighting->indirect = solver.relight(lighting->direct, &timings);
-        lighting->stages["project"] = timings.project;
-        lighting->stages["reconstruct"] = timings.reconstruct;
+        MrtResult result = solver.relight(lighting->direct);
+        lighting->indirect = std::move(result.indirect);
+        lighting->stages["project"] = result.timings.project;
+        lighting->stages["propagate"] = result.timings.propagate;
+        lighting->stages["reconstruct"] = result.timings.reconstruct;
         lighting->k = solver.usedK();
-        lighting->depth = 0; // light between modules joins with the interface operators
+        lighting->depth = settings.depth;
+        lighting->iterations = result.iterations;
     }
     lighting->milliseconds = msSince(start);
     return std::shared_ptr<const LevelLighting>(lighting);

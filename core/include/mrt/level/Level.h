@@ -47,6 +47,7 @@ struct MaterialOverride {
     bool empty() const { return !floor && !ceiling && !wall; }
     /// The level-wide materials with this override applied.
     Materials appliedTo(const Materials& base) const;
+    bool operator==(const MaterialOverride& o) const = default;
 };
 
 /// One placed module: grid cell (x, z), type and clockwise rotation in degrees.
@@ -57,6 +58,8 @@ struct Cell {
     int rotation = 0;
     MaterialOverride material;
     Json extra = Json::object();
+
+    bool operator==(const Cell& o) const = default;
 };
 
 enum class LightType : std::uint8_t { Point = 0, Spot = 1 };
@@ -70,6 +73,10 @@ struct Light {
     double innerAngle = 20;     ///< spot half-angle in degrees: full intensity inside
     double outerAngle = 35;     ///< spot half-angle in degrees: zero outside, smooth between
     Json extra = Json::object();
+
+    /// Equal as saved: the spot fields count only for spot lights (a file does not hold them
+    /// for point lights).
+    bool operator==(const Light& o) const;
 };
 
 enum class ObjectType : std::uint8_t { Sphere = 0 };
@@ -80,6 +87,8 @@ struct Object {
     Vec3 position;
     double radius = 0.5;
     Json extra = Json::object();
+
+    bool operator==(const Object& o) const = default;
 };
 
 /// The level model: what a level file holds. Cell (x, z) spans
@@ -98,6 +107,10 @@ struct Level {
     int findCell(int x, int z) const;
     /// Albedo of a surface group in cell `cellIndex`, with its override applied.
     Vec3 albedo(int cellIndex, SurfaceGroup group) const;
+
+    /// Exact equality of everything a level file holds, unknown keys and element order
+    /// included (numbers compare bit for bit, up to the sign of zero).
+    bool operator==(const Level& o) const;
 };
 
 } // namespace mrt

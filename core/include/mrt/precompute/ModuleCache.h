@@ -30,6 +30,11 @@ Status writeCacheFile(const std::string& path, const PrecomputedModule& module,
 /// an error naming the file and what was wrong; nothing half-read is returned.
 Result<PrecomputedModule> readCacheFile(const std::string& path, std::uint64_t expectedKey);
 
+/// The same for the interface operators shared by all variants.
+Status writeInterfaceFile(const std::string& path, const InterfaceOperators& ops,
+                          std::uint64_t key);
+Result<InterfaceOperators> readInterfaceFile(const std::string& path, std::uint64_t expectedKey);
+
 /// One-line messages from the cache (a file recomputed, a folder not writable).
 using CacheLog = std::function<void(const std::string& line)>;
 /// Progress of a batch: `done` of `total` steps finished.
@@ -47,6 +52,11 @@ public:
     /// The file of a variant: "<type>-r<resolution>-<albedo hash>.mrtc".
     std::string pathFor(const ModuleVariant& variant) const;
 
+    /// The file of the interface operators: "interfaces-r<resolution>.mrtc".
+    std::string interfacePath() const;
+    /// The interface operators (light fields, Pin, Pout, Pthrough); loaded or computed once.
+    std::shared_ptr<const InterfaceOperators> interfaces(const CacheLog& log = {});
+
     /// The precomputed variant; loads or computes it if needed (never fails: a cache that
     /// cannot be read or written only costs time, and says so through `log`).
     std::shared_ptr<const PrecomputedModule> get(const ModuleVariant& variant,
@@ -57,10 +67,12 @@ public:
 
     /// What the cache did since it was made.
     struct Stats {
-        int loaded = 0;   ///< read from disk
-        int computed = 0; ///< precomputed (missing or rejected file)
-        int rejected = 0; ///< files found stale, truncated or corrupt
-        double computeMs = 0;
+        int loaded = 0;   ///< module variants read from disk
+        int computed = 0; ///< module variants precomputed (missing or rejected file)
+        int rejected = 0; ///< files (variants or interfaces) found stale, truncated or corrupt
+        bool interfacesLoaded = false;   ///< the interface operators came from disk
+        bool interfacesComputed = false; ///< the interface operators were computed
+        double computeMs = 0;            ///< time spent computing, variants and interfaces
     };
     Stats stats() const;
 
@@ -71,6 +83,8 @@ private:
     std::string m_directory;
     PrecomputeSettings m_settings;
     mutable std::mutex m_mutex;
+    std::mutex m_interfaceMutex; ///< held while the interface operators load or compute
+    std::shared_ptr<const InterfaceOperators> m_interfaces;
     std::map<std::uint64_t, std::shared_ptr<const PrecomputedModule>> m_modules;
     Stats m_stats;
 };

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "mrt/precompute/InterfaceField.h"
 #include "mrt/precompute/LightingPrior.h"
 #include "mrt/precompute/ModuleBasis.h"
 
@@ -12,7 +13,7 @@ namespace mrt {
 /// Version of the transport code that produces cached data. Bump it whenever the
 /// discretization, form factors, prior or basis construction change, so old caches are
 /// recomputed instead of silently used.
-inline constexpr std::uint32_t kTransportVersion = 1;
+inline constexpr std::uint32_t kTransportVersion = 2;
 
 /// Everything a precompute depends on besides the module variant.
 struct PrecomputeSettings {
@@ -20,6 +21,7 @@ struct PrecomputeSettings {
     double cellSize = 4.0;               ///< metres
     PriorSettings prior;
     BasisSettings basis;
+    InterfaceSettings interfaces;
 };
 
 /// What is precomputed once: a module type with its albedos (overrides applied).
@@ -60,9 +62,15 @@ struct PrecomputedModule {
     int channelCount() const { return grey ? 1 : 3; }
 };
 
-/// Run the whole precompute of one variant: transfer, prior, bases.
+/// Run the whole precompute of one variant: transfer, prior, bases. With `interfaces`, the
+/// prior also holds the light each open side can inject (Pin of every field basis vector), so
+/// the basis spans light arriving from neighbours.
 PrecomputedModule precomputeModule(const ModuleVariant& variant,
-                                   const PrecomputeSettings& settings);
+                                   const PrecomputeSettings& settings,
+                                   const InterfaceOperators* interfaces = nullptr);
+
+/// Key of the interface operators (shared by all variants of a resolution and cell size).
+std::uint64_t interfaceKey(const PrecomputeSettings& settings);
 
 /// A stable 64-bit key of everything the result depends on: module definition (type and
 /// open sides), albedos, resolution, cell size, prior, basis settings and kTransportVersion.

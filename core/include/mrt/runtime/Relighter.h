@@ -42,6 +42,7 @@ struct LevelLighting {
     RelightMethod method = RelightMethod::Mrt;
     int k = 0;                  ///< basis size MRT ran with (clamped to what the bases hold)
     int depth = 0;              ///< propagation depth MRT ran with
+    int iterations = 0;         ///< MRT bounce-loop iterations between modules
     Json stages = Json::object(); ///< wall time per stage, ms ("mesh", "direct", "project", ...)
 };
 

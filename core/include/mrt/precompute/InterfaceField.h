@@ -1,0 +1,80 @@
+#pragma once
+
+#include "mrt/geometry/ModuleMesh.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+
+namespace mrt {
+
+/// Resolution of the light field on an interface (an open side, a square of the cell's size).
+struct InterfaceSettings {
+    int positions = 4;   ///< position bins per edge of the square (positions^2 in all)
+    int directions = 4;  ///< direction bins per edge of the projected-hemisphere square
+    int basis = 32;      ///< SVD basis vectors of the field (its compressed size)
+    int raysPerBin = 4;  ///< jittered rays per bin and per dimension (raysPerBin^4 in all)
+
+    int binCount() const { return positions * positions * directions * directions; }
+};
+
+/// Which way light turns crossing an empty cell: leaving through the opposite side, the side
+/// to the left or to the right of its travel.
+enum class Turn : std::uint8_t { Straight = 0, Left = 1, Right = 2 };
+inline constexpr int kTurnCount = 3;
+
+/// The exit side of light entering a cell through `entry` (a side of that cell) and turning.
+Side exitSide(Side entry, Turn turn);
+/// The turn from entry side to exit side; empty when they are the same side.
+std::optional<Turn> turnBetween(Side entry, Side exit);
+
+/// Light field of an interface, in the frame of the cell it enters: radiance (W/m^2/sr)
+/// averaged over bins of position on the square x incoming direction. Directions are binned
+/// on the concentric map of the projected hemisphere, so every bin has the same area and
+/// projected solid angle (pi / directions^2). Because the frame is that of the receiving
+/// cell, the field a module sends through a side is the field its neighbour receives: no
+/// conversion at the interface. Rotation only permutes sides.
+///
+/// Operators, per module type and open side of it, in the module's frame, reduced onto the
+/// field's SVD basis U_f (bins x basis, orthonormal):
+///   fieldFromRadiosity (Pout): U_f^T Pout, radiosity at the module's vertices (W/m^2) ->
+///     coefficients of the field the module sends through the side;
+///   irradianceFromField (Pin): Pin U_f, coefficients of the field entering through the side
+///     -> irradiance at the module's vertices (W/m^2), only where the light lands on the
+///     module's surfaces (what leaves through another open side is not its light);
+/// and per turn, for any cell:
+///   through (Pthrough): U_f^T Pthrough U_f, the field entering an empty cell through one
+///     side -> the field leaving through the exit side without touching a surface.
+struct InterfaceOperators {
+    InterfaceSettings settings;
+    Eigen::MatrixXd fieldBasis;       ///< U_f, bins x basis
+    Eigen::VectorXd fieldSingularValues;
+    /// [type][local side]; empty matrices where the side is a wall.
+    std::array<std::array<Eigen::MatrixXd, 4>, kModuleTypeCount> fieldFromRadiosity;
+    std::array<std::array<Eigen::MatrixXd, 4>, kModuleTypeCount> irradianceFromField;
+    std::array<Eigen::MatrixXd, kTurnCount> through; ///< basis x basis, per Turn
+
+    int basisSize() const { return static_cast<int>(fieldBasis.cols()); }
+};
+
+/// The full-bin operators of one module type and open side (before reduction): Pout
+/// (bins x vertices) and Pin (vertices x bins). Exposed for tests.
+struct InterfaceBinOperators {
+    Eigen::MatrixXd fieldFromRadiosity;  ///< bins x vertices
+    Eigen::MatrixXd irradianceFromField; ///< vertices x bins
+};
+InterfaceBinOperators computeInterfaceBinOperators(const ModuleMesh& mesh, Side side,
+                                                   const InterfaceSettings& settings);
+/// Pthrough of one turn at full bins (bins x bins).
+Eigen::MatrixXd computeThroughBinOperator(Turn turn, double cellSize,
+                                          const InterfaceSettings& settings);
+
+/// Everything above for the five module types. The field basis is the SVD of the fields the
+/// modules send when lit by their default priors (and those fields carried through empty
+/// cells), so it spans what actually crosses interfaces. Deterministic.
+InterfaceOperators computeInterfaceOperators(int resolution, double cellSize,
+                                             const InterfaceSettings& settings,
+                                             int priorSamples);
+
+} // namespace mrt
