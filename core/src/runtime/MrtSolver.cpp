@@ -271,6 +271,15 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct) const {
         }
     }
     result.timings.reconstruct = msSince(start);
+    result.coefficients.resize(static_cast<std::size_t>(cells) * 3);
+    result.incomingFields.resize(static_cast<std::size_t>(cells) * 12);
+    for (int cell = 0; cell < cells; ++cell)
+        for (int c = 0; c < 3; ++c) {
+            result.coefficients[cell * 3 + c] = std::move(w[cell][c]);
+            if (m_settings.depth > 0)
+                for (int s = 0; s < 4; ++s)
+                    result.incomingFields[(cell * 3 + c) * 4 + s] = std::move(in[cell][c][s]);
+        }
     return result;
 }
 

@@ -37,6 +37,12 @@ struct MrtResult {
     MrtTimings timings;
     int iterations = 0;         ///< bounce-loop iterations (0 at depth 0)
     bool converged = true;
+    /// Final basis coefficients w of each cell, [cell * 3 + channel] (k of the cell's variant):
+    /// its direct light plus all light it received, projected (what probes read).
+    std::vector<Eigen::VectorXf> coefficients;
+    /// Final incoming light field coefficients, [(cell * 3 + channel) * 4 + local side]; empty
+    /// where the side is a wall or nothing arrives (depth 0).
+    std::vector<Eigen::VectorXf> incomingFields;
 };
 
 /// The modular runtime (DESIGN.md section 2). Per module, w = B_d+ e_d and
