@@ -18,6 +18,18 @@ if(MRT_USE_CCACHE)
   endif()
 endif()
 
+# The runtime's matrix products are vectorized by Eigen; let it use this machine's SIMD (AVX2,
+# FMA, AVX-512 where present). Builds are made where they run (README, CI), so native is safe;
+# turn it off to build for another machine.
+option(MRT_NATIVE "Optimize for the building machine's CPU (-march=native)" ON)
+if(MRT_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native MRT_HAS_MARCH_NATIVE)
+  if(MRT_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -8,8 +8,10 @@ add_executable(mrt
   cli/PrecomputeCommand.cpp
   cli/CacheFlags.cpp
   cli/ProgressBar.cpp
+  cli/BenchCommand.cpp
 )
 target_include_directories(mrt PRIVATE cli)
+target_compile_definitions(mrt PRIVATE MRT_LEVELS_DIR="${PROJECT_SOURCE_DIR}/levels")
 target_link_libraries(mrt PRIVATE mrt_core CLI11::CLI11 mrt_warnings)
 
 # Vulkan renderer (offscreen and swapchain share one code path), `mrt render` and mrt-editor.

@@ -25,6 +25,7 @@ mrt_add_test(module_cache_test)
 mrt_add_test(mrt_solver_test)
 mrt_add_test(interface_field_test)
 mrt_add_test(mrt_propagation_test)
+mrt_add_test(relighter_test)
 mrt_add_test(cli_test)
 add_dependencies(cli_test mrt)
 
@@ -64,3 +65,6 @@ if(MRT_BUILD_EDITOR)
   set_tests_properties(gui_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
     ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
 endif()
+
+# Benchmarks (not tests): built with the suite, run by hand or by `mrt bench`.
+add_subdirectory(bench)

@@ -21,7 +21,7 @@ struct CacheOptions {
     int samples = 2520;  ///< light samples of the prior, summed over the five types
     int fieldPositions = 4;  ///< interface light field: position bins per edge
     int fieldDirections = 4; ///< interface light field: direction bins per edge
-    int fieldBasis = 32;     ///< interface light field: SVD basis size
+    int fieldBasis = 16;     ///< interface light field: SVD basis size
 };
 
 /// Options of `mrt solve`.
@@ -36,8 +36,16 @@ struct SolveOptions {
     int k = 16;
     std::string basis = "hybrid";
     int depth = 2;
-    double bounceTolerance = 1e-4; ///< MRT bounce loop: stop when the fields change less
+    double bounceTolerance = 1e-3; ///< MRT bounce loop: stop when the fields change less
     bool compare = false; ///< also run the reference and report the error
+    CacheOptions cache;
+};
+
+/// Options of `mrt bench`.
+struct BenchOptions {
+    bool quick = false;        ///< CI smoke: fewer levels, configurations and repeats
+    std::string outDir = "bench-out";
+    std::string levelsDir;     ///< where the sample levels are (default: the source tree's)
     CacheOptions cache;
 };
 
@@ -87,6 +95,7 @@ int runValidate(const ValidateOptions& options);
 int runScript(const ScriptCommandOptions& options);
 int runSolve(const SolveOptions& options);
 int runPrecompute(const PrecomputeOptions& options);
+int runBench(const BenchOptions& options);
 int runRender(const RenderOptions& options);
 
 } // namespace mrt::cli

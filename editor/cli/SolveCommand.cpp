@@ -144,6 +144,7 @@ int runSolve(const SolveOptions& options) {
     Json mrtJson;
     int iterations = 0, neighbourLinks = 0, throughLinks = 0, usedK = 0, variantCount = 0;
     bool bounceConverged = true;
+    Json plan;
     if (mrt) {
         // Fetch (or precompute on first use) the operators of every module variant.
         ModuleCache cache(cacheDirectory(options.cache),
@@ -161,8 +162,13 @@ int runSolve(const SolveOptions& options) {
         });
         bar.finish();
         timings["operators"] = msSince(t);
+        // The simulation plan: grey albedo everywhere and grey lights need one channel.
+        bool greyLights = true;
+        for (const Light& l : level.lights)
+            greyLights = greyLights && l.intensity.x == l.intensity.y && l.intensity.y == l.intensity.z;
+        const bool single = solver.allGrey() && greyLights;
         const auto relightStart = Clock::now();
-        MrtResult result = solver.relight(direct);
+        MrtResult result = solver.relight(direct, single);
         const double relightMs = msSince(relightStart);
         indirect = std::move(result.indirect);
         timings["project"] = result.timings.project;
@@ -175,6 +181,19 @@ int runSolve(const SolveOptions& options) {
         throughLinks = solver.throughLinks();
         usedK = solver.usedK();
         variantCount = solver.variantCount();
+        Json skipped = Json::array();
+        if (single)
+            skipped.push_back("channels: grey albedo and grey lights, one channel computed");
+        if (level.objects.empty())
+            skipped.push_back("probes: no dynamic objects");
+        plan = {{"channels", single ? 1 : 3},
+                {"probes", !level.objects.empty()},
+                {"depth", options.depth},
+                {"bounce",
+                 {{"iterations", result.iterations},
+                  {"tolerance", options.bounceTolerance},
+                  {"converged", result.converged}}},
+                {"skipped", skipped}};
         const ModuleCache::Stats cs = cache.stats();
         mrtJson = {{"basis", basisTypeName(*basis)},
                    {"k", usedK},
@@ -237,6 +256,7 @@ int runSolve(const SolveOptions& options) {
         out["power"] = {{"direct", power.direct}, {"indirect", power.indirect}};
         if (mrt) {
             out["iterations"] = iterations;
+            out["plan"] = plan;
             out["mrt"] = mrtJson;
         }
         if (reference)

@@ -68,6 +68,16 @@ int main(int argc, char** argv) {
     precomputeCmd->add_flag("--force", precompute.force, "Recompute even if the cache is valid");
     precomputeCmd->add_flag("--json", precompute.json, "Print one JSON object on stdout");
     addCacheFlags(*precomputeCmd, precompute.cache);
+
+    BenchOptions bench;
+    bench.levelsDir = MRT_LEVELS_DIR;
+    auto* benchCmd = app.add_subcommand(
+        "bench", "Measure what accuracy costs in time: CSV, summary.md and plots");
+    benchCmd->add_flag("--quick", bench.quick, "CI smoke run (under two minutes)");
+    benchCmd->add_option("--out", bench.outDir, "Output folder")->capture_default_str();
+    benchCmd->add_option("--levels", bench.levelsDir, "Folder of the sample levels")
+        ->capture_default_str();
+    addCacheFlags(*benchCmd, bench.cache);
     solveCmd->add_flag("--json", solve.json, "Print one JSON object on stdout");
     solveCmd->add_option("-o,--output", solve.plyPath, "Write the lit mesh as PLY");
     solveCmd->add_option("--resolution", solve.resolution,
@@ -120,6 +130,8 @@ int main(int argc, char** argv) {
         return runSolve(solve);
     if (*precomputeCmd)
         return runPrecompute(precompute);
+    if (*benchCmd)
+        return runBench(bench);
 #ifdef MRT_HAVE_RENDER
     if (*renderCmd)
         return runRender(render);

@@ -1,8 +1,10 @@
 #include "mrt/runtime/MrtSolver.h"
 
 #include "mrt/util/Check.h"
+#include "mrt/util/ParallelFor.h"
 
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -32,7 +34,7 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
               cache.settings().resolution);
     // Group cells by variant, then fetch (or precompute) every variant at once.
     std::vector<ModuleVariant> variants;
-    m_cells.resize(level.cells.size());
+    m_cellSlot.resize(level.cells.size());
     for (std::size_t c = 0; c < level.cells.size(); ++c) {
         const ModuleVariant v = moduleVariantOf(level, static_cast<int>(c));
         std::size_t g = 0;
@@ -40,57 +42,84 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ++g;
         if (g == variants.size())
             variants.push_back(v);
-        m_cells[c] = {static_cast<int>(g), level.cells[c].rotation};
+        m_cellSlot[c].first = static_cast<int>(g);
     }
     cache.prepare(variants, log);
     m_interfaces = cache.interfaces(log);
     const InterfaceOperators& io = *m_interfaces;
-    m_fieldSize = io.basisSize();
+    const int f = m_fieldSize = io.basisSize();
 
-    // Compose each variant's operators per channel and side, in double, then store float.
+    // Compose each variant's operators per channel in double, then store them in float.
     m_groups.resize(variants.size());
+    for (std::size_t c = 0; c < level.cells.size(); ++c) {
+        Group& g = m_groups[m_cellSlot[c].first];
+        m_cellSlot[c].second = static_cast<int>(g.cells.size());
+        g.cells.push_back(static_cast<int>(c));
+    }
     m_usedK = variants.empty() ? settings.k : std::numeric_limits<int>::max();
-    for (std::size_t g = 0; g < variants.size(); ++g) {
-        Group& group = m_groups[g];
-        group.module = cache.get(variants[g], log);
-        const int type = static_cast<int>(variants[g].type);
-        group.open = openSidesAtRotation0(variants[g].type);
-        group.k = std::min(settings.k, group.module->basis(0, settings.basis).kMax());
-        for (int c = 0; c < group.module->channelCount(); ++c)
+    for (std::size_t gi = 0; gi < variants.size(); ++gi) {
+        Group& group = m_groups[gi];
+        group.module = cache.get(variants[gi], log);
+        const int type = static_cast<int>(variants[gi].type);
+        const SideSet open = openSidesAtRotation0(variants[gi].type);
+        std::vector<int> sides;
+        for (Side s : kAllSides)
+            if (open.has(s)) {
+                group.slot[static_cast<int>(s)] = static_cast<int>(sides.size());
+                sides.push_back(static_cast<int>(s));
+            }
+        const int S = group.openCount = static_cast<int>(sides.size());
+        group.channelOps = group.module->channelCount();
+        group.vertices = group.module->vertexCount;
+        group.k = settings.k;
+        for (int c = 0; c < group.channelOps; ++c)
             group.k = std::min(group.k, group.module->basis(c, settings.basis).kMax());
         m_usedK = std::min(m_usedK, group.k);
-        for (Side side : kAllSides)
-            if (group.open.has(side))
-                group.irradianceFromField[static_cast<int>(side)] =
-                    io.irradianceFromField[type][static_cast<int>(side)].cast<float>();
-        const ModuleMesh& moduleMesh = mesh.moduleMesh(variants[g].type);
-        for (int c = 0; c < group.module->channelCount(); ++c) {
+        const int k = group.k, n = group.vertices, x = k + f * S;
+
+        const ModuleMesh& moduleMesh = mesh.moduleMesh(variants[gi].type);
+        for (int c = 0; c < group.channelOps; ++c) {
             const ModuleBasis& b = group.module->basis(c, settings.basis);
-            const Eigen::MatrixXd p = b.projectionForRank(group.k);
-            const Eigen::MatrixXd r = b.indirectFromCoeff.leftCols(group.k);
-            Eigen::VectorXd rho(moduleMesh.vertices().size());
-            for (Eigen::Index i = 0; i < rho.size(); ++i)
-                rho(i) = variants[g].materials[moduleMesh.vertices()[i].group][c];
-            Channel& ch = group.channels[c];
-            ch.coeffFromDirect = p.cast<float>();
-            ch.indirectFromCoeff = r.cast<float>();
-            for (Side x : kAllSides) {
-                if (!group.open.has(x))
-                    continue;
-                const int xi = static_cast<int>(x);
-                const Eigen::MatrixXd q = io.fieldFromRadiosity[type][xi] * rho.asDiagonal();
-                ch.fieldFromDirect[xi] = q.cast<float>();
-                ch.fieldFromCoeff[xi] = (q * r).cast<float>();
-                for (Side e : kAllSides)
-                    if (group.open.has(e))
-                        ch.fieldFromField[static_cast<int>(e)][xi] =
-                            (q * io.irradianceFromField[type][static_cast<int>(e)]).cast<float>();
+            const Eigen::MatrixXd p = b.projectionForRank(k);
+            const Eigen::MatrixXd r = b.indirectFromCoeff.leftCols(k);
+            Eigen::VectorXd rho(n);
+            for (int i = 0; i < n; ++i)
+                rho(i) = variants[gi].materials[moduleMesh.vertices()[i].group][c];
+            Eigen::MatrixXd project(x, n), send(f * S, x), receive(k, f * S), reconstruct(n, x);
+            project.topRows(k) = p;
+            reconstruct.leftCols(k) = r;
+            for (int a = 0; a < S; ++a) {
+                // Pout_X rho: the field a radiosity sends through side X.
+                const Eigen::MatrixXd q = io.fieldFromRadiosity[type][sides[a]] * rho.asDiagonal();
+                const Eigen::MatrixXd& pin = io.irradianceFromField[type][sides[a]];
+                project.middleRows(k + a * f, f) = q;
+                reconstruct.middleCols(k + a * f, f) = pin;
+                receive.middleCols(a * f, f) = p * pin;
+                // Outgoing through X: the indirect light's radiosity (via the basis) ...
+                send.block(a * f, 0, f, k) = q * r;
+                // ... and the light injected through each side E, reflected once exactly.
+                for (int e = 0; e < S; ++e)
+                    send.block(a * f, k + e * f, f, f) =
+                        q * io.irradianceFromField[type][sides[e]];
             }
-            for (Side e : kAllSides)
-                if (group.open.has(e))
-                    ch.coeffFromField[static_cast<int>(e)] =
-                        (p * io.irradianceFromField[type][static_cast<int>(e)]).cast<float>();
+            Channel& ch = group.channels[c];
+            ch.project = project.cast<float>();
+            ch.send = send.cast<float>();
+            ch.receive = receive.cast<float>();
+            ch.reconstruct = reconstruct.cast<float>();
         }
+    }
+
+    // Parallel work: each group's columns (cell x channel), per operator, in slices of about
+    // 48 columns (big enough for an efficient product, small enough to share two cores).
+    constexpr int kSlice = 48;
+    for (int gi = 0; gi < static_cast<int>(m_groups.size()); ++gi) {
+        const Group& g = m_groups[gi];
+        const int m = static_cast<int>(g.cells.size());
+        const int perOp = g.channelOps == 1 ? 3 * m : m;
+        for (int op = 0; op < g.channelOps; ++op)
+            for (int b = 0; b < perOp; b += kSlice)
+                m_tasks.push_back({gi, op, op * m + b, std::min(kSlice, perOp - b)});
     }
 
     // Links: light leaving a cell through an open side reaches the neighbour if the facing
@@ -99,7 +128,21 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
     // the product of the through matrices of its turns, composed once per turn sequence.
     const LevelGrid& grid = mesh.grid();
     std::map<std::vector<int>, int> composedIndex;
-    for (int a = 0; a < static_cast<int>(m_cells.size()); ++a)
+    auto makeLink = [&](int from, Side fromWorld, int to, Side toWorld) {
+        const auto [fg, fj] = m_cellSlot[from];
+        const auto [tg, tj] = m_cellSlot[to];
+        Link link;
+        link.fromGroup = fg;
+        link.fromCell = fj;
+        link.toGroup = tg;
+        link.toCell = tj;
+        link.fromSlot = m_groups[fg].slot[localSide(fromWorld, level.cells[from].rotation)];
+        link.toSlot = m_groups[tg].slot[localSide(toWorld, level.cells[to].rotation)];
+        MRT_CHECK(link.fromSlot >= 0 && link.toSlot >= 0, "link through a wall (%d -> %d)", from,
+                  to);
+        return link;
+    };
+    for (int a = 0; a < static_cast<int>(level.cells.size()); ++a)
         for (Side x : kAllSides) {
             if (!grid.openSides(a).has(x))
                 continue;
@@ -116,18 +159,17 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             for (int hop = 1; hop <= settings.depth && !frontier.empty(); ++hop) {
                 std::vector<Step> next;
                 for (const Step& step : frontier) {
-                    Link link{a, localSide(x, m_cells[a].rotation), step.cell,
-                              localSide(step.entry, m_cells[step.cell].rotation), -1};
+                    Link link = makeLink(a, x, step.cell, step.entry);
                     if (!step.turns.empty()) {
                         auto [it, added] = composedIndex.emplace(
                             step.turns, static_cast<int>(m_composed.size()));
                         if (added) {
-                            Eigen::MatrixXd m = Eigen::MatrixXd::Identity(m_fieldSize, m_fieldSize);
+                            Eigen::MatrixXd m = Eigen::MatrixXd::Identity(f, f);
                             for (int t : step.turns)
                                 m = io.through[t] * m;
                             m_composed.push_back(m.cast<float>());
                         }
-                        link.turn = it->second;
+                        link.through = it->second;
                     }
                     (step.turns.empty() ? m_neighbourLinks : m_throughLinks).push_back(link);
                     if (hop == settings.depth)
@@ -148,107 +190,169 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         }
 }
 
-MrtResult MrtSolver::relight(const std::vector<Vec3>& direct) const {
+MrtSolver::Work MrtSolver::work(int iterations) const {
+    Work w;
+    const double f = m_fieldSize;
+    const bool exchange = m_settings.depth > 0;
+    for (const Group& g : m_groups) {
+        const double m = static_cast<double>(g.cells.size()), n = g.vertices, k = g.k;
+        const double fs = f * g.openCount, x = exchange ? k + fs : k;
+        const double cols = 3 * m; // every channel is a column, grey or not
+        w.project += 2 * x * n * cols;
+        w.reconstruct += 2 * n * x * cols;
+        if (exchange)
+            w.propagate += iterations * (2 * fs * (k + fs) * cols + 2 * k * fs * cols);
+        // Operators read once per use; vertex data: double in, float copy, float out, double out.
+        const double ops = g.channelOps * (x * n + n * x + (exchange ? fs * (k + fs) + k * fs : 0));
+        w.operatorBytes += 4 * ops;
+        w.bytes += 4 * g.channelOps * (x * n + n * x) +
+                   (exchange ? iterations * 4 * g.channelOps * (fs * (k + fs) + k * fs) : 0);
+        w.bytes += n * cols * (8 + 4 + 4 + 8);
+    }
+    for (const auto* links : {&m_neighbourLinks, &m_throughLinks})
+        for (const Link& l : *links)
+            w.propagate += iterations * 3 * (l.through >= 0 ? 2 * f * f : f);
+    return w;
+}
+
+bool MrtSolver::allGrey() const {
+    for (const Group& g : m_groups)
+        if (g.channelOps != 1)
+            return false;
+    return true;
+}
+
+MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel) const {
     MRT_CHECK(direct.size() == m_mesh.vertices().size(), "%zu direct values for %zu vertices",
               direct.size(), m_mesh.vertices().size());
+    MRT_CHECK(!singleChannel || allGrey(), "a single channel needs grey albedo everywhere");
+    const int channels = singleChannel ? 1 : 3;
+    // One channel: the slices of each group's first column block only.
+    std::vector<Task> singleTasks;
+    if (singleChannel)
+        for (const Task& t : m_tasks) {
+            const int m = static_cast<int>(m_groups[t.group].cells.size());
+            if (t.begin < m)
+                singleTasks.push_back({t.group, t.op, t.begin, std::min(t.count, m - t.begin)});
+        }
+    const std::vector<Task>& taskList = singleChannel ? singleTasks : m_tasks;
+    using Mat = Eigen::MatrixXf;
     MrtResult result;
-    result.indirect.assign(direct.size(), Vec3{});
-    const int cells = static_cast<int>(m_cells.size());
+    result.indirect.resize(direct.size());
     const int f = m_fieldSize;
-    using Vec = Eigen::VectorXf;
+    const int groups = static_cast<int>(m_groups.size());
+    const bool exchange = m_settings.depth > 0;
+    const std::size_t tasks = taskList.size();
+    // Run body(task) over all column slices, on the worker threads when the level is large
+    // enough that splitting pays for the synchronisation (a few per bounce iteration).
+    const bool threaded = m_cellSlot.size() >= 64;
+    auto forRange = [&](std::size_t count, const std::function<void(std::size_t, std::size_t)>& body) {
+        if (threaded)
+            parallelFor(count, 1, body);
+        else
+            body(0, count);
+    };
+    auto forTasks = [&](const std::function<void(const Task&)>& body) {
+        forRange(tasks, [&](std::size_t b, std::size_t e) {
+            for (std::size_t t = b; t < e; ++t)
+                body(taskList[t]);
+        });
+    };
 
-    // Per cell and channel: direct light, its coefficients w0, and the current w.
+    // Per group: y0 = [w0; direct fields] and the state x = [w; incoming fields], each
+    // (k + f S) x 3 m with channel-major column blocks (column c * m + j: cell j, channel c).
     auto start = std::chrono::steady_clock::now();
-    std::vector<std::array<Vec, 3>> ed(cells), w0(cells), w(cells);
-    std::vector<std::array<std::array<Vec, 4>, 3>> directField(cells);
-    for (int cell = 0; cell < cells; ++cell) {
-        const Group& g = m_groups[m_cells[cell].group];
-        const int n = g.module->vertexCount;
-        const int first = m_mesh.cellFirstVertex(cell);
-        for (int c = 0; c < 3; ++c) {
-            Vec& e = ed[cell][c];
-            e.resize(n);
-            for (int i = 0; i < n; ++i)
-                e(i) = static_cast<float>(direct[first + i][c]);
-            // Project direct light onto the basis.
-            const Channel& ch = channel(g, c);
-            w0[cell][c] = ch.coeffFromDirect * e;
-            w[cell][c] = w0[cell][c];
-            if (m_settings.depth > 0)
-                for (Side x : kAllSides)
-                    if (g.open.has(x))
-                        directField[cell][c][static_cast<int>(x)] =
-                            ch.fieldFromDirect[static_cast<int>(x)] * e;
+    std::vector<Mat> y0(groups), x(groups), sent(groups), incoming(groups);
+    for (int gi = 0; gi < groups; ++gi) {
+        const Group& g = m_groups[gi];
+        const int cols = 3 * static_cast<int>(g.cells.size());
+        const int rows = exchange ? g.k + f * g.openCount : g.k;
+        y0[gi].resize(rows, cols);
+        x[gi].resize(rows, cols);
+        if (exchange) {
+            sent[gi].resize(f * g.openCount, cols);
+            incoming[gi].resize(f * g.openCount, cols);
         }
     }
+    // Gather direct light and project it onto the basis (and, between modules, onto the
+    // fields it sends).
+    forTasks([&](const Task& t) {
+        const Group& g = m_groups[t.group];
+        const int m = static_cast<int>(g.cells.size()), n = g.vertices;
+        Mat ed(n, t.count);
+        for (int col = 0; col < t.count; ++col) {
+            const int j = (t.begin + col) % m, c = (t.begin + col) / m;
+            const Vec3* d = direct.data() + m_mesh.cellFirstVertex(g.cells[j]);
+            float* out = ed.col(col).data();
+            for (int i = 0; i < n; ++i)
+                out[i] = static_cast<float>(d[i][c]);
+        }
+        const Channel& ch = g.channels[t.op];
+        auto y = y0[t.group].middleCols(t.begin, t.count);
+        if (exchange)
+            y.noalias() = ch.project * ed;
+        else
+            y.noalias() = ch.project.topRows(g.k) * ed;
+        auto xs = x[t.group].middleCols(t.begin, t.count);
+        xs.topRows(g.k) = y.topRows(g.k);
+        if (exchange)
+            xs.bottomRows(f * g.openCount).setZero();
+    });
     result.timings.project = msSince(start);
 
-    // Bounce loop: fields leave every module, arrive in its neighbours (and two cells away),
-    // and what lands there becomes their new direct light.
+    // Bounce loop (Jacobi): every module sends fields through its open sides, the links
+    // carry them to the cells they reach, and what arrives is new direct light there.
     start = std::chrono::steady_clock::now();
-    std::vector<std::array<std::array<Vec, 4>, 3>> in(cells), out(cells);
-    for (int cell = 0; cell < cells; ++cell)
-        for (int c = 0; c < 3; ++c)
-            for (int s = 0; s < 4; ++s)
-                if (m_groups[m_cells[cell].group].open.has(static_cast<Side>(s))) {
-                    in[cell][c][s] = Vec::Zero(f);
-                    out[cell][c][s] = Vec::Zero(f);
-                }
-    if (m_settings.depth > 0) {
+    if (exchange) {
+        std::vector<double> change2(tasks), norm2(tasks);
         for (int it = 1; it <= m_settings.maxIterations; ++it) {
             result.iterations = it;
-            // Outgoing fields: direct radiosity exactly, indirect through the basis, and
-            // injected light reflected once exactly.
-            for (int cell = 0; cell < cells; ++cell) {
-                const Group& g = m_groups[m_cells[cell].group];
-                for (int c = 0; c < 3; ++c) {
-                    const Channel& ch = channel(g, c);
-                    for (int x = 0; x < 4; ++x) {
-                        if (!g.open.has(static_cast<Side>(x)))
-                            continue;
-                        Vec& o = out[cell][c][x];
-                        o = directField[cell][c][x] + ch.fieldFromCoeff[x] * w[cell][c];
-                        for (int e = 0; e < 4; ++e)
-                            if (g.open.has(static_cast<Side>(e)))
-                                o.noalias() += ch.fieldFromField[e][x] * in[cell][c][e];
+            forTasks([&](const Task& t) {
+                const Group& g = m_groups[t.group];
+                auto out = sent[t.group].middleCols(t.begin, t.count);
+                out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
+                out.noalias() += g.channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
+                incoming[t.group].middleCols(t.begin, t.count).setZero();
+            });
+            // Carry the fields along the links; channels are independent columns.
+            forRange(channels, [&](std::size_t cb, std::size_t ce) {
+                for (std::size_t c = cb; c < ce; ++c) {
+                    for (const Link& l : m_neighbourLinks) {
+                        const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
+                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
+                        incoming[l.toGroup].col(c * mt + l.toCell).segment(l.toSlot * f, f) +=
+                            sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
+                    }
+                    for (const Link& l : m_throughLinks) {
+                        const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
+                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
+                        incoming[l.toGroup].col(c * mt + l.toCell).segment(l.toSlot * f, f).noalias() +=
+                            m_composed[l.through] *
+                            sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
                     }
                 }
-            }
-            // Carry them along the links into fresh incoming fields.
-            double change2 = 0, norm2 = 0;
-            std::vector<std::array<std::array<Vec, 4>, 3>> next(cells);
-            for (int cell = 0; cell < cells; ++cell)
-                for (int c = 0; c < 3; ++c)
-                    for (int s = 0; s < 4; ++s)
-                        if (in[cell][c][s].size())
-                            next[cell][c][s] = Vec::Zero(f);
-            for (const Link& l : m_neighbourLinks)
-                for (int c = 0; c < 3; ++c)
-                    next[l.to][c][l.toSide] += out[l.from][c][l.fromSide];
-            for (const Link& l : m_throughLinks)
-                for (int c = 0; c < 3; ++c)
-                    next[l.to][c][l.toSide].noalias() +=
-                        m_composed[l.turn] * out[l.from][c][l.fromSide];
-            for (int cell = 0; cell < cells; ++cell)
-                for (int c = 0; c < 3; ++c)
-                    for (int s = 0; s < 4; ++s)
-                        if (next[cell][c][s].size()) {
-                            change2 += (next[cell][c][s] - in[cell][c][s]).squaredNorm();
-                            norm2 += next[cell][c][s].squaredNorm();
-                        }
-            in.swap(next);
+            });
             // What lands in a module is new direct light for it.
-            for (int cell = 0; cell < cells; ++cell) {
-                const Group& g = m_groups[m_cells[cell].group];
-                for (int c = 0; c < 3; ++c) {
-                    const Channel& ch = channel(g, c);
-                    w[cell][c] = w0[cell][c];
-                    for (int e = 0; e < 4; ++e)
-                        if (g.open.has(static_cast<Side>(e)))
-                            w[cell][c].noalias() += ch.coeffFromField[e] * in[cell][c][e];
+            forRange(tasks, [&](std::size_t b, std::size_t e) {
+                for (std::size_t ti = b; ti < e; ++ti) {
+                    const Task& t = taskList[ti];
+                    const Group& g = m_groups[t.group];
+                    auto xs = x[t.group].middleCols(t.begin, t.count);
+                    const auto in = incoming[t.group].middleCols(t.begin, t.count);
+                    auto fields = xs.bottomRows(f * g.openCount);
+                    change2[ti] = (in - fields).squaredNorm();
+                    norm2[ti] = in.squaredNorm();
+                    fields = in;
+                    xs.topRows(g.k) = y0[t.group].middleCols(t.begin, t.count).topRows(g.k);
+                    xs.topRows(g.k).noalias() += g.channels[t.op].receive * in;
                 }
+            });
+            double change = 0, norm = 0;
+            for (std::size_t t = 0; t < tasks; ++t) {
+                change += change2[t];
+                norm += norm2[t];
             }
-            if (change2 <= m_settings.tolerance * m_settings.tolerance * norm2)
+            if (change <= m_settings.tolerance * m_settings.tolerance * norm)
                 break;
             if (it == m_settings.maxIterations)
                 result.converged = false;
@@ -258,28 +362,49 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct) const {
 
     // Reconstruct indirect light: the module's own bounces plus the light it received.
     start = std::chrono::steady_clock::now();
-    for (int cell = 0; cell < cells; ++cell) {
-        const Group& g = m_groups[m_cells[cell].group];
-        const int first = m_mesh.cellFirstVertex(cell);
+    forTasks([&](const Task& t) {
+        const Group& g = m_groups[t.group];
+        const int m = static_cast<int>(g.cells.size()), n = g.vertices;
+        const Mat& rec = g.channels[t.op].reconstruct;
+        const auto xs = x[t.group].middleCols(t.begin, t.count);
+        Mat e(n, t.count);
+        if (exchange)
+            e.noalias() = rec * xs;
+        else
+            e.noalias() = rec.leftCols(g.k) * xs;
+        for (int col = 0; col < t.count; ++col) {
+            const int j = (t.begin + col) % m, c = (t.begin + col) / m;
+            Vec3* out = result.indirect.data() + m_mesh.cellFirstVertex(g.cells[j]);
+            const float* v = e.col(col).data();
+            if (singleChannel)
+                for (int i = 0; i < n; ++i)
+                    out[i] = {v[i], v[i], v[i]};
+            else
+                for (int i = 0; i < n; ++i)
+                    out[i][c] = v[i];
+        }
+    });
+    result.timings.reconstruct = msSince(start);
+
+    // Keep each cell's final state for probes.
+    const std::size_t cells = m_cellSlot.size();
+    result.coefficients.resize(cells * 3);
+    result.incomingFields.resize(cells * 12);
+    for (std::size_t cell = 0; cell < cells; ++cell) {
+        const auto [gi, j] = m_cellSlot[cell];
+        const Group& g = m_groups[gi];
+        const int m = static_cast<int>(g.cells.size());
         for (int c = 0; c < 3; ++c) {
-            Vec e = channel(g, c).indirectFromCoeff * w[cell][c];
+            const int col = (singleChannel ? 0 : c) * m + j;
+            result.coefficients[cell * 3 + c] = x[gi].col(col).head(g.k);
+            if (!exchange)
+                continue;
             for (int s = 0; s < 4; ++s)
-                if (g.open.has(static_cast<Side>(s)) && m_settings.depth > 0)
-                    e.noalias() += g.irradianceFromField[s] * in[cell][c][s];
-            for (Eigen::Index i = 0; i < e.size(); ++i)
-                result.indirect[first + i][c] = e(i);
+                if (g.slot[s] >= 0)
+                    result.incomingFields[(cell * 3 + c) * 4 + s] =
+                        x[gi].col(col).segment(g.k + g.slot[s] * f, f);
         }
     }
-    result.timings.reconstruct = msSince(start);
-    result.coefficients.resize(static_cast<std::size_t>(cells) * 3);
-    result.incomingFields.resize(static_cast<std::size_t>(cells) * 12);
-    for (int cell = 0; cell < cells; ++cell)
-        for (int c = 0; c < 3; ++c) {
-            result.coefficients[cell * 3 + c] = std::move(w[cell][c]);
-            if (m_settings.depth > 0)
-                for (int s = 0; s < 4; ++s)
-                    result.incomingFields[(cell * 3 + c) * 4 + s] = std::move(in[cell][c][s]);
-        }
     return result;
 }
 

@@ -2,12 +2,16 @@
 
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/transport/CellVisibility.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
 #include "mrt/transport/TransferMatrix.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
 namespace mrt {
 
@@ -63,17 +67,14 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
             return Error{context + ".tolerance: expected a number in (0, 0.5]"};
         base.tolerance = t.get<double>();
     }
+    if (json.contains("bounce_tolerance")) {
+        const Json& t = json["bounce_tolerance"];
+        if (!t.is_number() || !(t.get<double>() > 0) || t.get<double>() > 0.5)
+            return Error{context + ".bounce_tolerance: expected a number in (0, 0.5]"};
+        base.bounceTolerance = t.get<double>();
+    }
     return base;
 }
-
-struct Relighter::State {
-    /// Cached module operators, kept across relights while resolution, cell size and folder
-    /// stay the same.
-    std::unique_ptr<ModuleCache> cache;
-};
-
-Relighter::Relighter() : m_state(std::make_unique<State>()) {}
-Relighter::~Relighter() = default;
 
 namespace {
 
@@ -83,48 +84,207 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+/// Everything of the level that the mesh, ray scene and MRT operators depend on.
+std::string layoutKey(const Level& level, int resolution) {
+    Json key = Json::array();
+    key.push_back(resolution);
+    key.push_back(level.cellSize);
+    const Materials& m = level.materials;
+    key.push_back({m.floor.x, m.floor.y, m.floor.z, m.ceiling.x, m.ceiling.y, m.ceiling.z,
+                   m.wall.x, m.wall.y, m.wall.z});
+    for (std::size_t c = 0; c < level.cells.size(); ++c) {
+        const Cell& cell = level.cells[c];
+        const Materials a = cell.material.appliedTo(level.materials);
+        key.push_back({cell.x, cell.z, static_cast<int>(cell.module), cell.rotation, a.floor.x,
+                       a.floor.y, a.floor.z, a.ceiling.x, a.ceiling.y, a.ceiling.z, a.wall.x,
+                       a.wall.y, a.wall.z});
+    }
+    return key.dump();
+}
+
+bool sameLight(const Light& a, const Light& b) {
+    return a.type == b.type && a.position == b.position && a.intensity == b.intensity &&
+           (a.type == LightType::Point ||
+            (a.direction == b.direction && a.innerAngle == b.innerAngle &&
+             a.outerAngle == b.outerAngle));
+}
+
+/// The cells a light can reach in a straight line: the potentially visible set of every cell
+/// whose closed square holds it (a light on a side or corner sees from all of them); every
+/// cell when it is in none. Exact: a hidden cell gets no direct light at all.
+std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
+                            const CellVisibility& visibility, double cellSize) {
+    std::vector<int> out;
+    const double fx = light.position.x / cellSize, fz = light.position.z / cellSize;
+    const int x0 = static_cast<int>(std::floor(fx)), z0 = static_cast<int>(std::floor(fz));
+    std::vector<char> mark(static_cast<std::size_t>(grid.cellCount()), 0);
+    bool inside = false;
+    for (int x = x0 - 1; x <= x0 + 1; ++x)
+        for (int z = z0 - 1; z <= z0 + 1; ++z) {
+            if (fx < x || fx > x + 1 || fz < z || fz > z + 1)
+                continue;
+            const int c = grid.cellAt(x, z);
+            if (c < 0)
+                continue;
+            inside = true;
+            for (int v : visibility.potentiallyVisible(c))
+                mark[v] = 1;
+        }
+    for (int c = 0; c < grid.cellCount(); ++c)
+        if (!inside || mark[c])
+            out.push_back(c);
+    return out;
+}
+
+bool greyLights(const std::vector<Light>& lights) {
+    for (const Light& l : lights)
+        if (l.intensity.x != l.intensity.y || l.intensity.y != l.intensity.z)
+            return false;
+    return true;
+}
+
 } // namespace
+
+struct Relighter::State {
+    /// Cached module operators, kept while resolution, cell size and folder stay the same.
+    std::unique_ptr<ModuleCache> cache;
+    /// The layout's mesh, ray scene and visibility, kept while layoutKey stays the same.
+    std::string layout;
+    std::shared_ptr<LevelMesh> mesh;
+    std::unique_ptr<RayScene> scene;
+    std::unique_ptr<CellVisibility> visibility;
+    /// Direct light per light, for the current layout.
+    std::vector<std::pair<Light, LightContribution>> lights;
+    /// The MRT solver for the current layout and its settings.
+    std::unique_ptr<MrtSolver> solver;
+    std::string solverKey;
+    /// The last answer and what it was for.
+    std::shared_ptr<const LevelLighting> last;
+    std::string lastKey;
+};
+
+Relighter::Relighter() : m_state(std::make_unique<State>()) {}
+Relighter::~Relighter() = default;
 
 Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& level,
                                                                  const RelightSettings& settings) {
     const auto start = Clock::now();
+    State& state = *m_state;
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
+    const std::string dir = settings.cacheDir.empty() ? defaultCacheDirectory() : settings.cacheDir;
+    auto basis = basisTypeFromName(settings.basis);
+    if (settings.method == RelightMethod::Mrt && !basis)
+        return Error{"unknown basis \"" + settings.basis + "\""};
+
+    // Nothing changed: the last answer stands.
+    const std::string layout = layoutKey(level, resolution);
+    Json lightsKey = Json::array();
+    for (const Light& l : level.lights)
+        lightsKey.push_back({static_cast<int>(l.type), l.position.x, l.position.y, l.position.z,
+                             l.intensity.x, l.intensity.y, l.intensity.z, l.direction.x,
+                             l.direction.y, l.direction.z, l.innerAngle, l.outerAngle});
+    char settingsText[256];
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %s %a %a %s",
+                  static_cast<int>(settings.method), resolution, settings.k, settings.depth,
+                  settings.basis.c_str(), settings.tolerance, settings.bounceTolerance,
+                  dir.c_str());
+    const std::string fullKey = layout + lightsKey.dump() + settingsText;
+    if (state.last && state.lastKey == fullKey) {
+        auto same = std::make_shared<LevelLighting>(*state.last);
+        same->stages = Json::object();
+        same->plan = {{"channels", state.last->plan.value("channels", 3)},
+                      {"probes", !level.objects.empty()},
+                      {"layout", "reused"},
+                      {"direct", {{"lights", level.lights.size()}, {"recomputed", 0}}},
+                      {"solver", "reused"},
+                      {"skipped", {"everything: nothing changed since the last relight"}}};
+        same->milliseconds = msSince(start);
+        return std::shared_ptr<const LevelLighting>(same);
+    }
+
     auto lighting = std::make_shared<LevelLighting>();
     lighting->method = settings.method;
+    Json skipped = Json::array();
 
+    // Layout: mesh, ray scene and visibility, rebuilt only when the layout changed.
     auto t = Clock::now();
-    auto mesh = std::make_shared<LevelMesh>(level, resolution);
-    lighting->mesh = mesh;
-    lighting->stages["mesh"] = msSince(t);
+    const bool layoutChanged = !state.mesh || state.layout != layout;
+    if (layoutChanged) {
+        state.layout = layout;
+        state.mesh = std::make_shared<LevelMesh>(level, resolution);
+        state.scene = std::make_unique<RayScene>(*state.mesh);
+        state.visibility = std::make_unique<CellVisibility>(state.mesh->grid());
+        state.lights.clear();
+        state.solver.reset();
+    } else {
+        skipped.push_back("layout: unchanged, mesh and ray scene reused");
+    }
+    const LevelMesh& mesh = *state.mesh;
+    lighting->mesh = state.mesh;
+    lighting->stages["layout"] = msSince(t);
 
+    // Direct light, one light at a time on the cells it can reach; unchanged lights reuse
+    // their contribution.
     t = Clock::now();
-    RayScene scene(*mesh);
-    lighting->stages["scene"] = msSince(t);
-
-    t = Clock::now();
-    lighting->direct = computeDirectIrradiance(*mesh, scene, level.lights);
+    std::vector<std::pair<Light, LightContribution>> contributions;
+    int recomputed = 0, litCells = 0;
+    for (const Light& light : level.lights) {
+        auto it = std::find_if(state.lights.begin(), state.lights.end(),
+                               [&](const auto& e) { return sameLight(e.first, light); });
+        if (it != state.lights.end()) {
+            contributions.push_back(std::move(*it));
+            state.lights.erase(it);
+        } else {
+            const std::vector<int> cells =
+                cellsLitBy(light, mesh.grid(), *state.visibility, mesh.cellSize());
+            contributions.emplace_back(
+                light, computeLightContribution(mesh, *state.scene, light, cells));
+            ++recomputed;
+        }
+        litCells += static_cast<int>(contributions.back().second.cells.size());
+    }
+    state.lights = std::move(contributions);
+    lighting->direct.assign(mesh.vertices().size(), Vec3{});
+    for (const auto& [light, contribution] : state.lights) {
+        std::size_t k = 0;
+        for (int cell : contribution.cells) {
+            Vec3* d = lighting->direct.data() + mesh.cellFirstVertex(cell);
+            for (int i = 0; i < mesh.cellVertexCount(cell); ++i)
+                d[i] += contribution.values[k++];
+        }
+    }
     lighting->stages["direct"] = msSince(t);
+    if (recomputed < static_cast<int>(level.lights.size()))
+        skipped.push_back("direct: " + std::to_string(level.lights.size() - recomputed) +
+                          " unchanged lights reused");
+    const std::size_t cellCount = static_cast<std::size_t>(mesh.cellCount());
+    if (!level.lights.empty() &&
+        static_cast<std::size_t>(litCells) < level.lights.size() * cellCount)
+        skipped.push_back("direct: cells no straight line reaches from a light");
+    Json plan = {{"layout", layoutChanged ? "rebuilt" : "reused"},
+                 {"direct",
+                  {{"lights", level.lights.size()},
+                   {"recomputed", recomputed},
+                   {"cells_lit", litCells},
+                   {"cells_total", level.lights.size() * cellCount}}},
+                 {"probes", !level.objects.empty()}};
 
     if (settings.method == RelightMethod::Reference) {
         t = Clock::now();
-        TransferMatrix transfer(*mesh, scene);
+        TransferMatrix transfer(mesh, *state.scene);
         lighting->stages["transfer"] = msSince(t);
         t = Clock::now();
         std::vector<Vec3> albedo;
-        albedo.reserve(mesh->vertices().size());
-        for (const auto& v : mesh->vertices())
+        albedo.reserve(mesh.vertices().size());
+        for (const auto& v : mesh.vertices())
             albedo.push_back(v.albedo);
         ReferenceSettings reference;
         reference.tolerance = settings.tolerance;
         lighting->indirect = solveReference(transfer, albedo, lighting->direct, reference).indirect;
         lighting->stages["solve"] = msSince(t);
+        plan["channels"] = 3;
+        plan["solver"] = "reference";
     } else {
-        const std::string dir =
-            settings.cacheDir.empty() ? defaultCacheDirectory() : settings.cacheDir;
-        auto basis = basisTypeFromName(settings.basis);
-        if (!basis)
-            return Error{"unknown basis \"" + settings.basis + "\""};
-        State& state = *m_state;
         if (!state.cache || state.cache->directory() != dir ||
             state.cache->settings().resolution != resolution ||
             state.cache->settings().cellSize != level.cellSize) {
@@ -132,25 +292,46 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             precompute.resolution = resolution;
             precompute.cellSize = level.cellSize;
             state.cache = std::make_unique<ModuleCache>(dir, precompute);
+            state.solver.reset();
         }
         t = Clock::now();
         MrtSettings mrt;
         mrt.basis = *basis;
         mrt.k = settings.k;
         mrt.depth = settings.depth;
-        mrt.tolerance = settings.tolerance;
-        const MrtSolver solver(level, *mesh, *state.cache, mrt);
+        mrt.tolerance = settings.bounceTolerance;
+        const std::string solverKey = settingsText;
+        const bool solverRebuilt = !state.solver || state.solverKey != solverKey;
+        if (solverRebuilt) {
+            state.solver = std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt);
+            state.solverKey = solverKey;
+        }
         lighting->stages["operators"] = msSince(t);
-        MrtResult result = solver.relight(lighting->direct);
+        // Grey albedo and grey lights: one channel is exact.
+        const bool single = state.solver->allGrey() && greyLights(level.lights);
+        if (single)
+            skipped.push_back("channels: grey albedo and grey lights, one channel computed");
+        MrtResult result = state.solver->relight(lighting->direct, single);
         lighting->indirect = std::move(result.indirect);
         lighting->stages["project"] = result.timings.project;
         lighting->stages["propagate"] = result.timings.propagate;
         lighting->stages["reconstruct"] = result.timings.reconstruct;
-        lighting->k = solver.usedK();
+        lighting->k = state.solver->usedK();
         lighting->depth = settings.depth;
         lighting->iterations = result.iterations;
+        plan["channels"] = single ? 1 : 3;
+        plan["solver"] = solverRebuilt ? "rebuilt" : "reused";
+        plan["bounce"] = {{"iterations", result.iterations},
+                          {"tolerance", settings.bounceTolerance},
+                          {"converged", result.converged}};
     }
+    if (level.objects.empty())
+        skipped.push_back("probes: no dynamic objects");
+    plan["skipped"] = skipped;
+    lighting->plan = plan;
     lighting->milliseconds = msSince(start);
+    state.last = lighting;
+    state.lastKey = fullKey;
     return std::shared_ptr<const LevelLighting>(lighting);
 }
 

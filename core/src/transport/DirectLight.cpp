@@ -47,6 +47,26 @@ Vec3 unshadowedIrradiance(const Light& light, const Vec3& p, const Vec3& n, doub
     return light.intensity * (factor * cosTheta / std::max(r2, minDistance * minDistance));
 }
 
+namespace {
+
+/// The shadow-ray origin of a vertex: just off the surface and a little towards the patch
+/// centre, so a vertex on a crease does not start inside the neighbouring face (or the
+/// coincident wall of the next cell).
+Vec3 shadowOrigin(const LevelVertex& v, double eps) {
+    return v.position + v.normal * eps + (v.patch.center() - v.position) * 0.01;
+}
+
+/// One light at one vertex, with its shadow ray.
+Vec3 shadowedIrradiance(const Light& light, const LevelVertex& v, const RayScene& scene,
+                        double rMin, double eps) {
+    const Vec3 e = unshadowedIrradiance(light, v.position, v.normal, rMin);
+    if (e == Vec3{} || scene.occluded(shadowOrigin(v, eps), light.position, eps))
+        return {};
+    return e;
+}
+
+} // namespace
+
 std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene& scene,
                                           const std::vector<Light>& lights) {
     const auto& verts = mesh.vertices();
@@ -55,24 +75,34 @@ std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene&
     const double eps = kRayOffsetRelative * mesh.cellSize();
     parallelFor(verts.size(), 512, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
-            const LevelVertex& v = verts[i];
-            // Start shadow rays just off the surface and a little towards the patch centre,
-            // so a vertex on a crease does not start inside the neighbouring face (or the
-            // coincident wall of the next cell).
-            const Vec3 origin =
-                v.position + v.normal * eps + (v.patch.center() - v.position) * 0.01;
             Vec3 sum;
-            for (const Light& light : lights) {
-                const Vec3 e = unshadowedIrradiance(light, v.position, v.normal, rMin);
-                if (e == Vec3{})
-                    continue;
-                if (!scene.occluded(origin, light.position, eps))
-                    sum += e;
-            }
+            for (const Light& light : lights)
+                sum += shadowedIrradiance(light, verts[i], scene, rMin, eps);
             direct[i] = sum;
         }
     });
     return direct;
+}
+
+LightContribution computeLightContribution(const LevelMesh& mesh, const RayScene& scene,
+                                           const Light& light, const std::vector<int>& cells) {
+    LightContribution out;
+    out.cells = cells;
+    std::vector<std::size_t> offset(cells.size() + 1, 0);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+        offset[c + 1] = offset[c] + static_cast<std::size_t>(mesh.cellVertexCount(cells[c]));
+    out.values.resize(offset.back());
+    const double rMin = minLightDistance(mesh.cellSize(), mesh.resolution());
+    const double eps = kRayOffsetRelative * mesh.cellSize();
+    parallelFor(cells.size(), 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t c = begin; c < end; ++c) {
+            const int first = mesh.cellFirstVertex(cells[c]);
+            for (int i = 0; i < mesh.cellVertexCount(cells[c]); ++i)
+                out.values[offset[c] + i] =
+                    shadowedIrradiance(light, mesh.vertices()[first + i], scene, rMin, eps);
+        }
+    });
+    return out;
 }
 
 } // namespace mrt

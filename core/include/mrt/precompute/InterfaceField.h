@@ -13,7 +13,8 @@ namespace mrt {
 struct InterfaceSettings {
     int positions = 4;   ///< position bins per edge of the square (positions^2 in all)
     int directions = 4;  ///< direction bins per edge of the projected-hemisphere square
-    int basis = 32;      ///< SVD basis vectors of the field (its compressed size)
+    int basis = 16;      ///< SVD basis vectors of the field (its compressed size; 16 is as
+                         ///< accurate as 32 or 64 on the sample mazes, at a quarter of the cost)
     int raysPerBin = 4;  ///< jittered rays per bin and per dimension (raysPerBin^4 in all)
 
     int binCount() const { return positions * positions * directions * directions; }

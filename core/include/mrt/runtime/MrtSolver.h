@@ -20,7 +20,10 @@ struct MrtSettings {
     /// 0: each module alone; 1: neighbours; 2: also two cells away, across one cell without
     /// touching it (CEDEC's choice); 3, 4: across two or three cells.
     int depth = 2;
-    double tolerance = 1e-4; ///< stop the bounce loop when the field changes less than this
+    /// Stop the bounce loop when the fields change less than this (relative). 1e-3 costs 7
+    /// iterations on the default maze and changes its error against the reference by 0.3 %
+    /// of itself compared with 1e-4 (10 iterations).
+    double tolerance = 1e-3;
     int maxIterations = 100;
 };
 
@@ -69,52 +72,72 @@ public:
     int neighbourLinks() const { return static_cast<int>(m_neighbourLinks.size()); }
     int throughLinks() const { return static_cast<int>(m_throughLinks.size()); }
 
-    /// Indirect irradiance at every vertex from the direct irradiance at every vertex.
-    MrtResult relight(const std::vector<Vec3>& direct) const;
+    /// Indirect irradiance at every vertex from the direct irradiance at every vertex. With
+    /// `singleChannel` (allowed when allGrey() and the direct light is grey, r = g = b), only the
+    /// first channel is computed and copied: exact, a third of the work.
+    MrtResult relight(const std::vector<Vec3>& direct, bool singleChannel = false) const;
+    /// True when every module variant has grey albedo (one operator for all channels).
+    bool allGrey() const;
+
+    /// Arithmetic and memory traffic of one relight with `iterations` bounce iterations:
+    /// floating-point operations (a multiply-add counts 2) and bytes read or written (operators
+    /// once per use, per-vertex data in and out, the float working copies).
+    struct Work {
+        double project = 0, propagate = 0, reconstruct = 0; ///< flops per stage
+        double bytes = 0;
+        double operatorBytes = 0; ///< size of all float operators (what should stay in cache)
+        double flops() const { return project + propagate + reconstruct; }
+    };
+    Work work(int iterations) const;
 
 private:
-    /// Float operators of one variant and colour channel.
+    /// One variant's operators for one colour channel (grey variants have one for all three),
+    /// stacked so that each stage is one matrix product over all its cells. With S open sides
+    /// and field size f, the state of a cell is x = [w; c_E1; ...; c_ES] (k + f S numbers).
     struct Channel {
-        Eigen::MatrixXf coeffFromDirect;                 ///< P = B_d+, k x n
-        Eigen::MatrixXf indirectFromCoeff;               ///< R = B_ind, n x k
-        std::array<Eigen::MatrixXf, 4> fieldFromDirect;  ///< Q_X = Pout_X rho, f x n
-        std::array<Eigen::MatrixXf, 4> fieldFromCoeff;   ///< G_X = Q_X R, f x k
-        std::array<Eigen::MatrixXf, 4> coeffFromField;   ///< J_E = P Pin_E, k x f
-        /// K[E][X] = Q_X Pin_E: injected light reflected once, f x f.
-        std::array<std::array<Eigen::MatrixXf, 4>, 4> fieldFromField;
+        Eigen::MatrixXf project;     ///< [P; Q_X1; ...]: (k + f S) x n, e_d -> [w0; direct fields]
+        Eigen::MatrixXf send;        ///< [G_X | K_EX] stacked: f S x (k + f S), x -> outgoing fields
+        Eigen::MatrixXf receive;     ///< [J_E1 ... J_ES]: k x f S, incoming fields -> injected w
+        Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
     };
-    /// The cells of one variant and its operators.
+    /// The cells of one variant. Their state lives in column blocks per channel: column
+    /// c * m + j is cell j's channel c.
     struct Group {
         std::shared_ptr<const PrecomputedModule> module;
         int k = 0;
-        SideSet open; ///< local open sides
-        std::array<Channel, 3> channels; ///< a grey variant fills [0] for all three
-        std::array<Eigen::MatrixXf, 4> irradianceFromField; ///< Pin_E, n x f
+        int vertices = 0;
+        std::array<int, 4> slot{-1, -1, -1, -1}; ///< local side -> its index among open sides
+        int openCount = 0;
+        std::vector<int> cells;
+        std::array<Channel, 3> channels;
+        int channelOps = 3; ///< 1 for grey: one product covers all 3 m columns
     };
-    /// A cell: its group and how its local sides map to the world.
-    struct CellInfo {
-        int group = 0;
-        int rotation = 0;
-    };
-    /// Light leaving cell `from` through local side `fromSide` arrives in cell `to` through
-    /// its local side `toSide`, unchanged (neighbours, turn = -1) or across cells between
-    /// (`turn` indexes the composed through operator).
+    /// Light leaving one cell's side arrives at another's: offsets of the f floats in the
+    /// groups' state matrices (channel 0; add the channel's column block for the others).
     struct Link {
-        int from = 0, fromSide = 0, to = 0, toSide = 0, turn = -1;
+        int fromGroup = 0, toGroup = 0;
+        int fromCell = 0, toCell = 0;     ///< index within the group
+        int fromSlot = 0, toSlot = 0;     ///< open-side index
+        int through = -1;                 ///< composed through operator, -1 for neighbours
     };
 
-    const Channel& channel(const Group& g, int c) const {
-        return g.channels[g.module->grey ? 0 : c];
-    }
+    /// A slice of one group's columns that one operator covers: the unit of parallel work.
+    struct Task {
+        int group = 0;
+        int op = 0;     ///< which channel's operators
+        int begin = 0;  ///< first column
+        int count = 0;  ///< columns
+    };
 
     const LevelMesh& m_mesh;
     MrtSettings m_settings;
+    std::vector<Task> m_tasks;
     int m_usedK = 0;
     int m_fieldSize = 0;
     std::shared_ptr<const InterfaceOperators> m_interfaces;
     std::vector<Eigen::MatrixXf> m_composed; ///< through operators per turn sequence, f x f
     std::vector<Group> m_groups;
-    std::vector<CellInfo> m_cells;
+    std::vector<std::pair<int, int>> m_cellSlot; ///< cell -> (group, index within group)
     std::vector<Link> m_neighbourLinks;
     std::vector<Link> m_throughLinks;
 };

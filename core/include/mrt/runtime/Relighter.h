@@ -23,11 +23,13 @@ struct RelightSettings {
     int k = 16;                   ///< basis size per module (MRT)
     int depth = 2;                ///< propagation depth between modules, 0..2 (MRT)
     std::string basis = "hybrid"; ///< "hybrid", "direct" or "indirect" (MRT)
-    double tolerance = 1e-4;      ///< relative tolerance of the reference solve / bounce loop
+    double tolerance = 1e-4;      ///< relative tolerance of the reference solve
+    double bounceTolerance = 1e-3; ///< MRT: stop the bounce loop at this relative change
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
-/// Overlay the keys of `json` ("method", "resolution", "k", "depth", "basis", "tolerance")
+/// Overlay the keys of `json` ("method", "resolution", "k", "depth", "basis", "tolerance",
+/// "bounce_tolerance")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
@@ -44,11 +46,16 @@ struct LevelLighting {
     int depth = 0;              ///< propagation depth MRT ran with
     int iterations = 0;         ///< MRT bounce-loop iterations between modules
     Json stages = Json::object(); ///< wall time per stage, ms ("mesh", "direct", "project", ...)
+    /// The simulation plan: what ran, what was skipped and why ("channels", "probes",
+    /// "layout", "direct", "solver", "bounce", "skipped"). Every skip is exact.
+    Json plan = Json::object();
 };
 
-/// Lights levels again and again, keeping what it can between calls (meshes, cached
-/// operators), so the editor and scripts relight after every edit. Not thread-safe: one
-/// owner calls it.
+/// Lights levels again and again, keeping what it can between calls, so the editor and
+/// scripts relight after every edit at the cost of what changed: the mesh, ray scene and
+/// solver while the layout and settings stay; each light's direct contribution (on the cells
+/// it can reach) while that light stays; everything when nothing changed. The result equals a
+/// fresh relight bit for bit. Not thread-safe: one owner calls it.
 class Relighter {
 public:
     Relighter();

@@ -27,4 +27,17 @@ Vec3 unshadowedIrradiance(const Light& light, const Vec3& p, const Vec3& n, doub
 std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene& scene,
                                           const std::vector<Light>& lights);
 
+/// One light's direct irradiance on the cells it can reach: values[i] belongs to vertex
+/// cellFirstVertex(cells[c]) + local for consecutive cells. Every other vertex gets exactly 0.
+struct LightContribution {
+    std::vector<int> cells;
+    std::vector<Vec3> values;
+};
+
+/// The contribution of `light` to the vertices of `cells` (the cells it can reach: see
+/// cellsLitBy). Added light by light in level order onto zeros, the sum is bit-identical to
+/// computeDirectIrradiance.
+LightContribution computeLightContribution(const LevelMesh& mesh, const RayScene& scene,
+                                           const Light& light, const std::vector<int>& cells);
+
 } // namespace mrt

@@ -1,0 +1,534 @@
+// mrt bench: what accuracy costs in time, measured side by side in one run.
+#include "CacheFlags.h"
+#include "Commands.h"
+#include "ExitCode.h"
+#include "ProgressBar.h"
+
+#include "mrt/level/LevelIO.h"
+#include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/LightingError.h"
+#include "mrt/runtime/MrtSolver.h"
+#include "mrt/transport/DirectLight.h"
+#include "mrt/transport/RayScene.h"
+#include "mrt/transport/ReferenceSolver.h"
+#include "mrt/transport/TransferMatrix.h"
+#include "mrt/util/AtomicFile.h"
+#include "mrt/util/ParallelFor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+namespace mrt::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+/// Median and 10th / 90th percentiles of a sample.
+struct Spread {
+    double median = 0, p10 = 0, p90 = 0;
+};
+
+Spread spreadOf(std::vector<double> v) {
+    if (v.empty())
+        return {};
+    std::sort(v.begin(), v.end());
+    auto at = [&](double q) { return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.5)]; };
+    return {at(0.5), at(0.1), at(0.9)};
+}
+
+/// A level meshed at one resolution, with direct light and (optionally) its reference.
+struct Prepared {
+    std::string name;
+    Level level;
+    std::unique_ptr<LevelMesh> mesh;
+    std::vector<Vec3> direct;
+    std::vector<Vec3> reference; ///< empty when not computed
+    double referenceMs = 0;
+    double directMs = 0;
+};
+
+Prepared prepare(const std::string& name, const Level& level, int resolution, bool reference) {
+    Prepared p;
+    p.name = name;
+    p.level = level;
+    p.mesh = std::make_unique<LevelMesh>(level, resolution);
+    RayScene scene(*p.mesh);
+    auto t = Clock::now();
+    p.direct = computeDirectIrradiance(*p.mesh, scene, level.lights);
+    p.directMs = msSince(t);
+    if (reference) {
+        t = Clock::now();
+        TransferMatrix transfer(*p.mesh, scene);
+        std::vector<Vec3> albedo;
+        for (const auto& v : p.mesh->vertices())
+            albedo.push_back(v.albedo);
+        ReferenceSettings rs;
+        rs.tolerance = 1e-5;
+        p.reference = solveReference(transfer, albedo, p.direct, rs).indirect;
+        p.referenceMs = msSince(t);
+    }
+    return p;
+}
+
+/// A random perfect maze of w x d modules (depth-first carving, fixed seed) with one point
+/// light per 16 cells: the layouts of the scaling runs.
+Level randomMaze(int w, int d, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<SideSet> open(static_cast<std::size_t>(w) * d);
+    std::vector<bool> seen(open.size(), false);
+    std::vector<int> stack{0};
+    seen[0] = true;
+    while (!stack.empty()) {
+        const int c = stack.back();
+        const int x = c % w, z = c / w;
+        std::vector<Side> options;
+        for (Side s : kAllSides) {
+            const auto step = sideStep(s);
+            const int nx = x + step[0], nz = z + step[1];
+            if (nx >= 0 && nz >= 0 && nx < w && nz < d && !seen[nz * w + nx])
+                options.push_back(s);
+        }
+        if (options.empty()) {
+            stack.pop_back();
+            continue;
+        }
+        const Side s = options[rng() % options.size()];
+        const auto step = sideStep(s);
+        const int n = (z + step[1]) * w + x + step[0];
+        open[c].add(s);
+        open[n].add(oppositeSide(s));
+        seen[n] = true;
+        stack.push_back(n);
+    }
+    Level level;
+    level.name = "bench maze";
+    for (int i = 0; i < w * d; ++i) {
+        SideSet want = open[i];
+        if (want.count() == 0)
+            want.add(Side::North); // a 1x1 maze: a dead end
+        // Find the type and rotation with exactly these open sides.
+        bool placed = false;
+        for (ModuleType t : kAllModuleTypes)
+            for (int r = 0; r < 360 && !placed; r += 90)
+                if (openSides(t, r) == want) {
+                    Cell cell;
+                    cell.x = i % w;
+                    cell.z = i / w;
+                    cell.module = t;
+                    cell.rotation = r;
+                    level.cells.push_back(cell);
+                    placed = true;
+                }
+    }
+    std::uniform_real_distribution<double> u(0.15, 0.85);
+    const int lights = std::max(1, w * d / 16);
+    for (int l = 0; l < lights; ++l) {
+        const Cell& c = level.cells[rng() % level.cells.size()];
+        Light light;
+        light.position = {(c.x + u(rng)) * level.cellSize, u(rng) * level.cellSize,
+                          (c.z + u(rng)) * level.cellSize};
+        light.intensity = {20, 18, 15};
+        level.lights.push_back(light);
+    }
+    return level;
+}
+
+/// One measured configuration of the runtime.
+struct Measured {
+    Spread project, propagate, reconstruct, total;
+    int iterations = 0;
+    LightingError error;
+    MrtSolver::Work work;
+    double buildMs = 0;
+};
+
+Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& settings,
+                 int repeats) {
+    Measured m;
+    auto t = Clock::now();
+    const MrtSolver solver(p.level, *p.mesh, cache, settings);
+    m.buildMs = msSince(t);
+    std::vector<double> pr, pg, rc, tot;
+    MrtResult last;
+    for (int r = 0; r < repeats + 1; ++r) {
+        t = Clock::now();
+        MrtResult result = solver.relight(p.direct);
+        const double ms = msSince(t);
+        if (r == 0)
+            continue; // warm-up
+        pr.push_back(result.timings.project);
+        pg.push_back(result.timings.propagate);
+        rc.push_back(result.timings.reconstruct);
+        tot.push_back(ms);
+        last = std::move(result);
+    }
+    m.project = spreadOf(pr);
+    m.propagate = spreadOf(pg);
+    m.reconstruct = spreadOf(rc);
+    m.total = spreadOf(tot);
+    m.iterations = last.iterations;
+    m.work = solver.work(last.iterations);
+    if (!p.reference.empty())
+        m.error = compareLighting(*p.mesh, last.indirect, p.reference);
+    return m;
+}
+
+/// The machine's limits on all worker threads: an FMA-bound loop on registers (8-wide AVX2,
+/// ten independent accumulators per thread) and a streaming read of 512 MiB.
+struct Peak {
+    double gflops = 0;
+    double gbPerS = 0;
+};
+
+Peak measurePeak() {
+    typedef float v8 __attribute__((vector_size(32)));
+    const int threads = workerThreadCount();
+    Peak peak;
+    {
+        constexpr long kIterations = 20'000'000;
+        std::vector<float> sink(threads);
+        const auto t = Clock::now();
+        parallelFor(threads, 1, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                v8 acc[10], mul, add;
+                for (int a = 0; a < 10; ++a)
+                    for (int l = 0; l < 8; ++l)
+                        acc[a][l] = 1.0f + 0.001f * a;
+                for (int l = 0; l < 8; ++l) {
+                    mul[l] = 0.999999f;
+                    add[l] = 1e-7f;
+                }
+                for (long it = 0; it < kIterations; ++it)
+                    for (int a = 0; a < 10; ++a)
+                        acc[a] = acc[a] * mul + add;
+                float s = 0;
+                for (int a = 0; a < 10; ++a)
+                    for (int l = 0; l < 8; ++l)
+                        s += acc[a][l];
+                sink[i] = s;
+            }
+        });
+        const double seconds = msSince(t) / 1000;
+        peak.gflops = threads * kIterations * 10.0 * 8 * 2 / seconds / 1e9;
+        if (sink[0] == 12345.f)
+            std::printf(" ");
+    }
+    {
+        const std::size_t n = (512ull << 20) / sizeof(float);
+        std::vector<float> data(n, 1.0f);
+        std::vector<double> sums(threads);
+        double best = 0;
+        for (int rep = 0; rep < 3; ++rep) {
+            const auto t = Clock::now();
+            parallelFor(threads, 1, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) {
+                    const std::size_t lo = n * i / threads, hi = n * (i + 1) / threads;
+                    float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+                    for (std::size_t j = lo; j + 3 < hi; j += 4) {
+                        s0 += data[j];
+                        s1 += data[j + 1];
+                        s2 += data[j + 2];
+                        s3 += data[j + 3];
+                    }
+                    sums[i] = s0 + s1 + s2 + s3;
+                }
+            });
+            best = std::max(best, n * sizeof(float) / (msSince(t) / 1000) / 1e9);
+        }
+        peak.gbPerS = best;
+    }
+    return peak;
+}
+
+/// A CSV file written at the end, atomically.
+class Csv {
+public:
+    explicit Csv(std::string header) { m_text << header << "\n"; }
+    template <typename... T> void row(const T&... values) {
+        bool first = true;
+        ((m_text << (first ? "" : ",") << values, first = false), ...);
+        m_text << "\n";
+    }
+    Status write(const std::string& path) const { return writeFileAtomically(path, m_text.str()); }
+
+private:
+    std::ostringstream m_text;
+};
+
+std::string fmt(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return b;
+}
+
+} // namespace
+
+int runBench(const BenchOptions& options) {
+    const auto start = Clock::now();
+    const bool quick = options.quick;
+    std::error_code ec;
+    fs::create_directories(options.outDir, ec);
+    if (ec)
+        return fail(kExitBadInput, options.outDir + ": cannot create the output folder: " +
+                                       ec.message());
+    const std::string dir = options.outDir;
+    const std::string cacheDir = cacheDirectory(options.cache);
+    const int repeats = quick ? 15 : 60;
+    const std::vector<std::string> levelNames =
+        quick ? std::vector<std::string>{"default", "cedec_scale"}
+              : std::vector<std::string>{"default", "cedec_scale", "maze8", "maze16"};
+    const std::vector<int> ks = quick ? std::vector<int>{1, 4, 16, 64}
+                                      : std::vector<int>{1, 2, 4, 8, 16, 22, 32, 64};
+    const std::vector<int> depths = quick ? std::vector<int>{0, 2} : std::vector<int>{0, 1, 2, 3};
+    const std::vector<int> resolutions = quick ? std::vector<int>{4, 8} : std::vector<int>{4, 6, 8, 12};
+    const std::vector<double> tolerances = {1e-2, 1e-3, 1e-4};
+    const std::vector<int> scaleSides = quick ? std::vector<int>{1, 2, 4, 8, 16, 32}
+                                              : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
+    const std::vector<int> sampleCounts = quick ? std::vector<int>{630, 2520}
+                                                : std::vector<int>{630, 1260, 2520, 5040};
+
+    // Steps for the progress bar: levels x (sweep + tessellations + tolerances), scaling,
+    // precompute runs, peak.
+    const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
+                                                            resolutions.size() + tolerances.size()) +
+                                       scaleSides.size() + sampleCounts.size() +
+                                       resolutions.size() + 1);
+    ProgressBar bar("bench");
+    int done = 0;
+    auto tick = [&] { bar.update(++done, steps); };
+
+    Csv relight("level,resolution,basis,k,depth,bounce_tolerance,iterations,project_ms,"
+                "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
+                "rel_max,mean_bias,gflops,fraction_of_peak,pareto");
+    Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
+    Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
+                "operator_bytes,state_bytes");
+    Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
+                   "cache_bytes");
+
+    // Peak first, on a quiet process.
+    const Peak peak = measurePeak();
+    tick();
+
+    struct Row {
+        std::string level;
+        int resolution, k, depth;
+        std::string basis;
+        double tolerance;
+        Measured m;
+    };
+    std::vector<Row> rows;
+    std::map<std::pair<std::string, int>, std::pair<double, std::size_t>> refInfo;
+    std::map<std::string, std::unique_ptr<ModuleCache>> caches;
+    auto cacheFor = [&](int resolution, double cellSize) -> ModuleCache& {
+        const std::string key = std::to_string(resolution) + "/" + fmt(cellSize);
+        auto& c = caches[key];
+        if (!c)
+            c = std::make_unique<ModuleCache>(
+                cacheDir, precomputeSettings(options.cache, resolution, cellSize));
+        return *c;
+    };
+
+    for (const std::string& name : levelNames) {
+        const std::string path = options.levelsDir + "/" + name + ".json";
+        auto level = loadLevel(path);
+        if (!level)
+            return fail(kExitBadInput, level.error());
+        for (int resolution : resolutions) {
+            // The full sweep at the default tessellation; the default configuration at the others.
+            const bool full = resolution == kDefaultResolution;
+            const bool referenceFits = level->cells.size() <= 64 || resolution <= 8;
+            const Prepared p = prepare(name, *level, resolution, referenceFits);
+            referenceCsv.row(name, resolution, level->cells.size(), p.mesh->vertices().size(),
+                             fmt(p.referenceMs), fmt(p.directMs));
+            refInfo[{name, resolution}] = {p.referenceMs, p.mesh->vertices().size()};
+            ModuleCache& cache = cacheFor(resolution, level->cellSize);
+            auto run = [&](BasisType basis, int k, int depth, double tolerance) {
+                MrtSettings s;
+                s.basis = basis;
+                s.k = k;
+                s.depth = depth;
+                s.tolerance = tolerance;
+                rows.push_back({name, resolution, k, depth, basisTypeName(basis), tolerance,
+                                measure(p, cache, s, repeats)});
+                tick();
+            };
+            if (full) {
+                for (BasisType basis : kAllBasisTypes)
+                    for (int k : ks)
+                        for (int depth : depths)
+                            run(basis, k, depth, 1e-3);
+                for (double tol : tolerances)
+                    run(BasisType::Hybrid, 16, 2, tol);
+            }
+            run(BasisType::Hybrid, 16, 2, 1e-3);
+        }
+    }
+
+    // Pareto front per level at the default tessellation: no other configuration is both
+    // faster and more accurate.
+    std::vector<bool> pareto(rows.size(), false);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (rows[i].resolution != kDefaultResolution)
+            continue;
+        bool dominated = false;
+        for (std::size_t j = 0; j < rows.size() && !dominated; ++j)
+            dominated = j != i && rows[j].level == rows[i].level &&
+                        rows[j].resolution == kDefaultResolution &&
+                        rows[j].m.total.median <= rows[i].m.total.median &&
+                        rows[j].m.error.relRmse <= rows[i].m.error.relRmse &&
+                        (rows[j].m.total.median < rows[i].m.total.median ||
+                         rows[j].m.error.relRmse < rows[i].m.error.relRmse);
+        pareto[i] = !dominated;
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        const double gflops = r.m.work.flops() / (r.m.total.median / 1000) / 1e9;
+        relight.row(r.level, r.resolution, r.basis, r.k, r.depth, fmt(r.tolerance),
+                    r.m.iterations, fmt(r.m.project.median), fmt(r.m.propagate.median),
+                    fmt(r.m.reconstruct.median), fmt(r.m.total.median), fmt(r.m.total.p10),
+                    fmt(r.m.total.p90), fmt(r.m.error.relRmse), fmt(r.m.error.relMax),
+                    fmt(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
+                    pareto[i] ? 1 : 0);
+    }
+
+    // Scaling with level size, default settings.
+    for (int side : scaleSides) {
+        const Level maze = randomMaze(side, side, 4242u + side);
+        const Prepared p = prepare("maze", maze, kDefaultResolution, false);
+        MrtSettings s;
+        const Measured m = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s,
+                                   side >= 32 ? repeats / 3 + 1 : repeats);
+        const double state =
+            static_cast<double>(p.mesh->vertices().size()) * 3 * (8 + 4 + 4 + 8);
+        scaling.row(maze.cells.size(), p.mesh->vertices().size(), fmt(m.total.median),
+                    fmt(m.total.p10), fmt(m.total.p90), m.iterations, fmt(m.buildMs),
+                    fmt(m.work.operatorBytes), fmt(state));
+        tick();
+    }
+
+    // Precompute cost against light samples and tessellation, from an empty cache each time.
+    auto precomputeRun = [&](int samples, int resolution) {
+        const std::string tmp = dir + "/precompute-cache";
+        fs::remove_all(tmp, ec);
+        CacheOptions o = options.cache;
+        o.samples = samples;
+        ModuleCache cache(tmp, precomputeSettings(o, resolution, 4.0));
+        std::vector<ModuleVariant> variants;
+        for (ModuleType t : kAllModuleTypes)
+            variants.push_back({t, Materials{}});
+        const auto t = Clock::now();
+        const auto tInterfaces = Clock::now();
+        cache.interfaces();
+        const double interfacesMs = msSince(tInterfaces);
+        cache.prepare(variants);
+        const double wall = msSince(t);
+        PrecomputeTimings sum;
+        for (const auto& v : variants) {
+            const auto m = cache.get(v);
+            sum.transfer += m->timings.transfer;
+            sum.prior += m->timings.prior;
+            sum.bases += m->timings.bases;
+        }
+        std::uintmax_t bytes = 0;
+        for (const auto& e : fs::directory_iterator(tmp, ec))
+            bytes += e.file_size();
+        precompute.row(samples, resolution, fmt(wall), fmt(sum.transfer), fmt(sum.prior),
+                       fmt(sum.bases), fmt(interfacesMs), bytes);
+        fs::remove_all(tmp, ec);
+        tick();
+    };
+    for (int samples : sampleCounts)
+        precomputeRun(samples, kDefaultResolution);
+    for (int resolution : resolutions)
+        precomputeRun(2520, resolution);
+    bar.finish();
+
+    for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
+                             {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"}})
+        if (Status s = csv->write(dir + "/" + file); !s)
+            return fail(kExitRuntime, s.error());
+
+    // Summary: the default configuration per level, the Pareto front, the machine's peak.
+    std::ostringstream md;
+    md << "# mrt bench" << (quick ? " --quick" : "") << "\n\n";
+    md << "Peak on " << workerThreadCount() << " threads: " << fmt(peak.gflops)
+       << " GFLOP/s fp32 (AVX2 FMA loop), " << fmt(peak.gbPerS)
+       << " GB/s streaming read. Timings are medians of " << repeats
+       << " relights (p10-p90 in the CSV); errors are against the reference solve.\n\n";
+    md << "## Default settings (hybrid, k 16, depth 2, bounce tolerance 1e-3)\n\n";
+    md << "| level | res | vertices | relight ms | project | propagate | reconstruct | "
+          "iterations | rel_rmse | mean_bias | reference ms | speed-up | GFLOP/s |\n";
+    md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& name : levelNames)
+        for (const Row& r : rows)
+            if (r.level == name && r.basis == "hybrid" && r.k == 16 && r.depth == 2 &&
+                r.tolerance == 1e-3) {
+                const auto [refMs, vertices] = refInfo[{name, r.resolution}];
+                md << "| " << name << " | " << r.resolution << " | " << vertices << " | "
+                   << fmt(r.m.total.median) << " | " << fmt(r.m.project.median) << " | "
+                   << fmt(r.m.propagate.median) << " | " << fmt(r.m.reconstruct.median) << " | "
+                   << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
+                   << fmt(r.m.error.meanBias) << " | " << (refMs > 0 ? fmt(refMs) : "-")
+                   << " | " << (refMs > 0 ? fmt(refMs / r.m.total.median) + "x" : "-") << " | "
+                   << fmt(r.m.work.flops() / (r.m.total.median / 1000) / 1e9) << " |\n";
+            }
+    md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
+    md << "| level | basis | k | depth | relight ms | rel_rmse |\n| --- | --- | --- | --- | --- | --- |\n";
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        if (pareto[i])
+            md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
+               << rows[i].depth << " | " << fmt(rows[i].m.total.median) << " | "
+               << fmt(rows[i].m.error.relRmse) << " |\n";
+    md << "\nTotal bench time " << fmt(msSince(start) / 1000) << " s.\n";
+    if (Status s = writeFileAtomically(dir + "/summary.md", md.str()); !s)
+        return fail(kExitRuntime, s.error());
+
+    // Plots, drawn by gnuplot from the CSV when it is installed.
+    std::ostringstream gp;
+    gp << "set datafile separator ','\nset terminal pngcairo size 900,600\nset key outside\n"
+          "set logscale xy\nset grid\n";
+    for (const std::string& name : levelNames) {
+        gp << "set output '" << name << "_error_vs_time.png'\n"
+           << "set title 'MRT on " << name << ": error against relight time (resolution 8)'\n"
+           << "set xlabel 'relight ms (median)'\nset ylabel 'rel_rmse vs reference'\n"
+           << "plot for [b in 'hybrid direct indirect'] 'relight.csv' using "
+              "(strcol(1) eq '"
+           << name
+           << "' && $2 == 8 && strcol(3) eq b ? $11 : 1/0):14 with points title b, "
+              "'relight.csv' using (strcol(1) eq '"
+           << name << "' && $19 == 1 ? $11 : 1/0):14 with linespoints lw 2 title 'Pareto front'\n";
+    }
+    gp << "set output 'scaling.png'\nset title 'Full relight against level size'\n"
+          "set xlabel 'modules'\nset ylabel 'ms (median)'\n"
+          "plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', "
+          "'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
+    gp << "unset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
+          "set xlabel 'light samples (resolution 8)'\nset ylabel 'wall ms'\n"
+          "plot 'precompute.csv' using ($2 == 8 ? $1 : 1/0):3 skip 1 with linespoints title 'wall'\n";
+    if (Status s = writeFileAtomically(dir + "/plots.gp", gp.str()); !s)
+        return fail(kExitRuntime, s.error());
+    const std::string plot = "cd '" + dir + "' && gnuplot plots.gp 2>/dev/null";
+    const bool plotted = std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
+                         std::system(plot.c_str()) == 0;
+
+    std::printf("bench       %s in %.1f s; peak %.0f GFLOP/s, %.1f GB/s\n", dir.c_str(),
+                msSince(start) / 1000, peak.gflops, peak.gbPerS);
+    std::printf("wrote       relight.csv reference.csv scaling.csv precompute.csv summary.md%s\n",
+                plotted ? " and PNG plots" : " (gnuplot not found: no plots)");
+    return kExitOk;
+}
+
+} // namespace mrt::cli

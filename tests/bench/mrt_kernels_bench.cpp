@@ -1,0 +1,94 @@
+// Runtime kernels on the sample levels: a full MRT relight (project, propagate, reconstruct)
+// and each stage alone, plus direct light at the vertices for comparison.
+//   mrt_kernels_bench --benchmark_min_time=0.2 [--benchmark_filter=maze16]
+// The module cache comes from $MRT_CACHE_DIR (else the per-user cache) and is computed on
+// first use.
+#include "mrt/level/LevelIO.h"
+#include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/MrtSolver.h"
+#include "mrt/transport/DirectLight.h"
+#include "mrt/transport/RayScene.h"
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+using namespace mrt;
+
+namespace {
+
+/// A loaded level with its mesh, scene, direct light and cache, built once per level.
+struct Scene {
+    Level level;
+    std::unique_ptr<LevelMesh> mesh;
+    std::unique_ptr<RayScene> rays;
+    std::vector<Vec3> direct;
+    std::unique_ptr<ModuleCache> cache;
+};
+
+Scene& sceneFor(const std::string& name) {
+    static std::map<std::string, std::unique_ptr<Scene>> scenes;
+    auto& s = scenes[name];
+    if (!s) {
+        s = std::make_unique<Scene>();
+        auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name + ".json");
+        if (!level) {
+            std::fprintf(stderr, "%s\n", level.error().c_str());
+            std::exit(1);
+        }
+        s->level = *level;
+        s->mesh = std::make_unique<LevelMesh>(s->level, kDefaultResolution);
+        s->rays = std::make_unique<RayScene>(*s->mesh);
+        s->direct = computeDirectIrradiance(*s->mesh, *s->rays, s->level.lights);
+        PrecomputeSettings settings;
+        settings.cellSize = s->level.cellSize;
+        s->cache = std::make_unique<ModuleCache>(defaultCacheDirectory(), settings);
+    }
+    return *s;
+}
+
+void relight(benchmark::State& state, const std::string& name, int depth, int k) {
+    Scene& s = sceneFor(name);
+    MrtSettings settings;
+    settings.depth = depth;
+    settings.k = k;
+    const MrtSolver solver(s.level, *s.mesh, *s.cache, settings);
+    MrtTimings sum;
+    int iterations = 0;
+    for (auto _ : state) {
+        MrtResult r = solver.relight(s.direct);
+        benchmark::DoNotOptimize(r.indirect.data());
+        sum.project += r.timings.project;
+        sum.propagate += r.timings.propagate;
+        sum.reconstruct += r.timings.reconstruct;
+        iterations = r.iterations;
+    }
+    const double runs = static_cast<double>(state.iterations());
+    state.counters["modules"] = static_cast<double>(s.level.cells.size());
+    state.counters["vertices"] = static_cast<double>(s.mesh->vertices().size());
+    state.counters["bounces"] = iterations;
+    state.counters["project_ms"] = sum.project / runs;
+    state.counters["propagate_ms"] = sum.propagate / runs;
+    state.counters["reconstruct_ms"] = sum.reconstruct / runs;
+}
+
+void directLight(benchmark::State& state, const std::string& name) {
+    Scene& s = sceneFor(name);
+    for (auto _ : state) {
+        auto d = computeDirectIrradiance(*s.mesh, *s.rays, s.level.lights);
+        benchmark::DoNotOptimize(d.data());
+    }
+    state.counters["lights"] = static_cast<double>(s.level.lights.size());
+}
+
+} // namespace
+
+BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d0_k16, "maze16", 0, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d2_k16, "maze16", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze32_d2_k16, "maze32", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(directLight, maze16, "maze16")->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
