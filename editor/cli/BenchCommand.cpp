@@ -8,6 +8,7 @@
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/runtime/Relighter.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <sstream>
@@ -304,7 +306,7 @@ int runBench(const BenchOptions& options) {
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             resolutions.size() + tolerances.size()) +
                                        scaleSides.size() + sampleCounts.size() +
-                                       resolutions.size() + 1);
+                                       resolutions.size() + 2);
     ProgressBar bar("bench");
     int done = 0;
     auto tick = [&] { bar.update(++done, steps); };
@@ -419,6 +421,63 @@ int runBench(const BenchOptions& options) {
         tick();
     }
 
+    // Edit latency on the 32x32 maze: from a command to relit vertex values through the
+    // Relighter (what the editor and scripts use), against a full rebuild in the same run.
+    Csv latency("edit,median_ms,p10_ms,p90_ms,layout,direct_recomputed,channels");
+    std::ostringstream latencyMd;
+    {
+        auto maze = loadLevel(options.levelsDir + "/maze32.json");
+        if (!maze)
+            return fail(kExitBadInput, maze.error());
+        RelightSettings rs;
+        rs.cacheDir = cacheDir;
+        auto time = [&](const char* name, const std::function<void(Level&)>& edit, int reps) {
+            Relighter relighter;
+            Level level = *maze;
+            if (auto warm = relighter.relight(level, rs); !warm)
+                return;
+            std::vector<double> ms;
+            Json plan;
+            for (int r = 0; r < reps; ++r) {
+                edit(level);
+                const auto t0 = Clock::now();
+                auto lit = relighter.relight(level, rs);
+                ms.push_back(msSince(t0));
+                if (lit)
+                    plan = (*lit)->plan;
+            }
+            const Spread sp = spreadOf(ms);
+            latencyMd << "| " << name << " | " << fmt(sp.median) << " | "
+                      << plan.value("layout", std::string("?")) << " |\n";
+            latency.row(name, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
+                        plan.value("layout", std::string("?")),
+                        plan.contains("direct") ? plan["direct"].value("recomputed", 0) : 0,
+                        plan.value("channels", 3));
+        };
+        const int reps = quick ? 3 : 10;
+        time("nothing changed", [](Level&) {}, reps);
+        time("move a light", [](Level& l) { l.lights[0].position.x += 0.01; }, reps);
+        time("rotate a module", [](Level& l) {
+            Cell& c = l.cells[l.cells.size() / 2];
+            c.rotation = (c.rotation + 180) % 360;
+        }, reps);
+        {
+            // A fresh Relighter each time: mesh, scene, every light and the solver.
+            std::vector<double> ms;
+            for (int r = 0; r < reps; ++r) {
+                Relighter fresh;
+                const auto t0 = Clock::now();
+                (void)fresh.relight(*maze, rs);
+                ms.push_back(msSince(t0));
+            }
+            const Spread sp = spreadOf(ms);
+            latencyMd << "| full rebuild | " << fmt(sp.median) << " | rebuilt |\n";
+            latency.row("full rebuild", fmt(sp.median), fmt(sp.p10), fmt(sp.p90), "rebuilt",
+                        maze->lights.size(), 3);
+        }
+        tick();
+    }
+
     // Precompute cost against light samples and tessellation, from an empty cache each time.
     auto precomputeRun = [&](int samples, int resolution) {
         const std::string tmp = dir + "/precompute-cache";
@@ -457,7 +516,8 @@ int runBench(const BenchOptions& options) {
     bar.finish();
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
-                             {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"}})
+                             {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"},
+                             {&latency, "edit_latency.csv"}})
         if (Status s = csv->write(dir + "/" + file); !s)
             return fail(kExitRuntime, s.error());
 
@@ -492,6 +552,9 @@ int runBench(const BenchOptions& options) {
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
                << rows[i].depth << " | " << fmt(rows[i].m.total.median) << " | "
                << fmt(rows[i].m.error.relRmse) << " |\n";
+    md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
+       << "| edit | median ms | layout |\n| --- | --- | --- |\n"
+       << latencyMd.str();
     md << "\nTotal bench time " << fmt(msSince(start) / 1000) << " s.\n";
     if (Status s = writeFileAtomically(dir + "/summary.md", md.str()); !s)
         return fail(kExitRuntime, s.error());

@@ -99,6 +99,14 @@ int runPrecompute(const PrecomputeOptions& options) {
                            {"bytes", ec ? 0 : size}});
     }
 
+    {
+        // The interface operators shared by every variant live in their own file.
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(cache.interfacePath(), ec);
+        bytes += ec ? 0 : size;
+    }
+    const bool interfacesComputed = stats.interfacesComputed;
+
     if (options.json) {
         Json out;
         out["cache_dir"] = cache.directory();
@@ -108,6 +116,8 @@ int runPrecompute(const PrecomputeOptions& options) {
         out["computed"] = stats.computed;
         out["loaded"] = stats.loaded;
         out["rejected"] = stats.rejected;
+        out["interfaces"] = {{"file", cache.interfacePath()},
+                             {"computed", interfacesComputed}};
         out["modules"] = modules;
         out["timings_ms"] = {{"transfer", sum.transfer},
                              {"prior", sum.prior},
@@ -129,6 +139,8 @@ int runPrecompute(const PrecomputeOptions& options) {
                     m["timings_ms"]["transfer"].get<double>(),
                     m["timings_ms"]["prior"].get<double>(),
                     m["timings_ms"]["bases"].get<double>(), m["bytes"].get<double>() / 1024.0);
+    std::printf("interfaces  %s (%s)\n", cache.interfacePath().c_str(),
+                interfacesComputed ? "computed" : "loaded");
     std::printf("computed    %d, loaded %d, rejected %d\n", stats.computed, stats.loaded,
                 stats.rejected);
     std::printf("timings ms  transfer %.1f, prior %.1f, bases %.1f (summed over modules); "

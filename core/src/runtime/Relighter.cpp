@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace mrt {
 
@@ -84,22 +85,41 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+/// Appends the bytes of trivially copyable values: a cheap, exact key (compared whole, so
+/// no hash collisions).
+class KeyBuilder {
+public:
+    template <typename T> KeyBuilder& add(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        m_bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+        return *this;
+    }
+    KeyBuilder& add(const Vec3& v) { return add(v.x).add(v.y).add(v.z); }
+    std::string take() { return std::move(m_bytes); }
+
+private:
+    std::string m_bytes;
+};
+
 /// Everything of the level that the mesh, ray scene and MRT operators depend on.
 std::string layoutKey(const Level& level, int resolution) {
-    Json key = Json::array();
-    key.push_back(resolution);
-    key.push_back(level.cellSize);
-    const Materials& m = level.materials;
-    key.push_back({m.floor.x, m.floor.y, m.floor.z, m.ceiling.x, m.ceiling.y, m.ceiling.z,
-                   m.wall.x, m.wall.y, m.wall.z});
-    for (std::size_t c = 0; c < level.cells.size(); ++c) {
-        const Cell& cell = level.cells[c];
+    KeyBuilder key;
+    key.add(resolution).add(level.cellSize);
+    for (const Cell& cell : level.cells) {
         const Materials a = cell.material.appliedTo(level.materials);
-        key.push_back({cell.x, cell.z, static_cast<int>(cell.module), cell.rotation, a.floor.x,
-                       a.floor.y, a.floor.z, a.ceiling.x, a.ceiling.y, a.ceiling.z, a.wall.x,
-                       a.wall.y, a.wall.z});
+        key.add(cell.x).add(cell.z).add(cell.module).add(cell.rotation);
+        key.add(a.floor).add(a.ceiling).add(a.wall);
     }
-    return key.dump();
+    return key.take();
+}
+
+/// Everything of the lights that direct light depends on.
+std::string lightsKey(const std::vector<Light>& lights) {
+    KeyBuilder key;
+    for (const Light& l : lights)
+        key.add(l.type).add(l.position).add(l.intensity).add(l.direction).add(l.innerAngle).add(
+            l.outerAngle);
+    return key.take();
 }
 
 bool sameLight(const Light& a, const Light& b) {
@@ -178,17 +198,12 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
 
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
-    Json lightsKey = Json::array();
-    for (const Light& l : level.lights)
-        lightsKey.push_back({static_cast<int>(l.type), l.position.x, l.position.y, l.position.z,
-                             l.intensity.x, l.intensity.y, l.intensity.z, l.direction.x,
-                             l.direction.y, l.direction.z, l.innerAngle, l.outerAngle});
     char settingsText[256];
     std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %s %a %a %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
                   settings.basis.c_str(), settings.tolerance, settings.bounceTolerance,
                   dir.c_str());
-    const std::string fullKey = layout + lightsKey.dump() + settingsText;
+    const std::string fullKey = layout + lightsKey(level.lights) + settingsText;
     if (state.last && state.lastKey == fullKey) {
         auto same = std::make_shared<LevelLighting>(*state.last);
         same->stages = Json::object();
