@@ -3,15 +3,44 @@
 // Small levels built in code, shared by the tests.
 
 #include "mrt/geometry/LevelMesh.h"
+#include "mrt/precompute/ModuleCache.h"
 #include "mrt/level/Level.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
 #include "mrt/transport/TransferMatrix.h"
 
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace mrt::test {
+
+/// A module cache in a temporary folder of this test program, one per resolution, removed
+/// when the program ends (the interface operators take about a second to build, so tests of
+/// one program share them).
+inline ModuleCache& sharedCache(int resolution) {
+    namespace fs = std::filesystem;
+    static const std::string root =
+        (fs::temp_directory_path() / ("mrt-test-cache-" + std::to_string(getpid()))).string();
+    static std::map<int, std::unique_ptr<ModuleCache>> caches;
+    static const struct Cleanup {
+        ~Cleanup() {
+            std::error_code ec;
+            fs::remove_all(root, ec);
+        }
+    } cleanup;
+    auto& cache = caches[resolution];
+    if (!cache) {
+        PrecomputeSettings s;
+        s.resolution = resolution;
+        cache = std::make_unique<ModuleCache>(root + "/r" + std::to_string(resolution), s);
+    }
+    return *cache;
+}
 
 inline Cell cell(int x, int z, ModuleType type, int rotation) {
     Cell c;

@@ -9,32 +9,14 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <unistd.h>
 
 using namespace mrt;
-namespace fs = std::filesystem;
 
 namespace {
 
 constexpr int kResolution = 4;
 
-/// One cache for the whole test program (the interface operators take a second to build).
-ModuleCache& sharedCache() {
-    static const std::string dir =
-        (fs::temp_directory_path() / ("mrt-propagation-test-" + std::to_string(getpid())))
-            .string();
-    static ModuleCache cache = [] {
-        fs::remove_all(dir);
-        PrecomputeSettings s;
-        s.resolution = kResolution;
-        return ModuleCache(dir, s);
-    }();
-    static const struct Cleanup {
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
-    return cache;
-}
+ModuleCache& sharedCache() { return test::sharedCache(kResolution); }
 
 MrtSettings atDepth(int depth, int k = 16) {
     MrtSettings s;
