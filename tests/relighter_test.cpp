@@ -118,3 +118,33 @@ TEST(Relighter, LightsOnlyTouchTheCellsTheyCanReach) {
         for (int i = 0; i < mesh.cellVertexCount(cell); ++i)
             ASSERT_EQ(lit->direct[mesh.cellFirstVertex(cell) + i], Vec3{});
 }
+
+TEST(Relighter, ALayoutEditRecomposesOnlyThePairsNearIt) {
+    // A 6x6 maze of crosses (every cell open): rotating one cell at depth 2 changes the pair
+    // links of the cells within two steps of it only (at most 13), all others are reused.
+    Level level = test::uniformLevel({}, 0.5);
+    for (int z = 0; z < 6; ++z)
+        for (int x = 0; x < 6; ++x)
+            level.cells.push_back(test::cell(x, z, ModuleType::Cross, 0));
+    level.lights.push_back(test::pointLight({10, 2, 10}, {20, 20, 20}));
+    RelightSettings s = mrtSettings();
+    s.depth = 2;
+    Relighter live;
+    auto first = *live.relight(level, s);
+    const int firstRecomposed = first->plan["pairs"]["cells_recomposed"];
+    EXPECT_LT(firstRecomposed, 36); // identical neighbourhoods share one walk
+    // Turn the centre cell into a tee: its open sides change.
+    Cell& centre = level.cells[2 * 6 + 2];
+    centre.module = ModuleType::Tee;
+    auto edited = *live.relight(level, s);
+    const int recomposed = edited->plan["pairs"]["cells_recomposed"];
+    const int reused = edited->plan["pairs"]["cells_reused"];
+    EXPECT_EQ(recomposed + reused, 36);
+    EXPECT_LE(recomposed, 13);
+    EXPECT_GE(recomposed, 1);
+    // And the answer is the fresh one.
+    auto reference = fresh(level, s);
+    EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
+    EXPECT_EQ(edited->plan["pairs"]["neighbour_links"], reference->plan["pairs"]["neighbour_links"]);
+    EXPECT_EQ(edited->plan["pairs"]["through_links"], reference->plan["pairs"]["through_links"]);
+}

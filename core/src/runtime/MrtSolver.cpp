@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <limits>
+#include <cstdlib>
 #include <map>
 
 namespace mrt {
@@ -25,7 +26,7 @@ int localSide(Side world, int rotation) {
 } // namespace
 
 MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cache,
-                     const MrtSettings& settings, const CacheLog& log)
+                     const MrtSettings& settings, const CacheLog& log, LinkCache* linkCache)
     : m_mesh(mesh), m_settings(settings), m_usedK(settings.k) {
     MRT_CHECK(settings.k >= 1 && settings.depth >= 0 && settings.depth <= kMaxMrtDepth,
               "k = %d, depth = %d", settings.k, settings.depth);
@@ -128,6 +129,16 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
     // the product of the through matrices of its turns, composed once per turn sequence.
     const LevelGrid& grid = mesh.grid();
     std::map<std::vector<int>, int> composedIndex;
+    auto composed = [&](const std::vector<int>& turns) {
+        auto [it, added] = composedIndex.emplace(turns, static_cast<int>(m_composed.size()));
+        if (added) {
+            Eigen::MatrixXd m = Eigen::MatrixXd::Identity(f, f);
+            for (int t : turns)
+                m = io.through[t] * m;
+            m_composed.push_back(m.cast<float>());
+        }
+        return it->second;
+    };
     auto makeLink = [&](int from, Side fromWorld, int to, Side toWorld) {
         const auto [fg, fj] = m_cellSlot[from];
         const auto [tg, tj] = m_cellSlot[to];
@@ -142,52 +153,78 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                   to);
         return link;
     };
-    for (int a = 0; a < static_cast<int>(level.cells.size()); ++a)
-        for (Side x : kAllSides) {
-            if (!grid.openSides(a).has(x))
-                continue;
-            // Walk outwards: (cell entered, side entered through, turns so far).
-            struct Step {
-                int cell;
-                Side entry;
-                std::vector<int> turns;
-            };
-            std::vector<Step> frontier;
-            const int b = grid.neighbour(a, x);
-            if (b >= 0 && grid.openSides(b).has(oppositeSide(x)))
-                frontier.push_back({b, oppositeSide(x), {}});
-            for (int hop = 1; hop <= settings.depth && !frontier.empty(); ++hop) {
-                std::vector<Step> next;
-                for (const Step& step : frontier) {
-                    Link link = makeLink(a, x, step.cell, step.entry);
-                    if (!step.turns.empty()) {
-                        auto [it, added] = composedIndex.emplace(
-                            step.turns, static_cast<int>(m_composed.size()));
-                        if (added) {
-                            Eigen::MatrixXd m = Eigen::MatrixXd::Identity(f, f);
-                            for (int t : step.turns)
-                                m = io.through[t] * m;
-                            m_composed.push_back(m.cast<float>());
-                        }
-                        link.through = it->second;
-                    }
-                    (step.turns.empty() ? m_neighbourLinks : m_throughLinks).push_back(link);
-                    if (hop == settings.depth)
-                        continue;
-                    for (Side y : kAllSides) {
-                        if (y == step.entry || !grid.openSides(step.cell).has(y))
-                            continue;
-                        const int c = grid.neighbour(step.cell, y);
-                        if (c < 0 || !grid.openSides(c).has(oppositeSide(y)))
-                            continue;
-                        Step onward{c, oppositeSide(y), step.turns};
-                        onward.turns.push_back(static_cast<int>(*turnBetween(step.entry, y)));
-                        next.push_back(std::move(onward));
-                    }
-                }
-                frontier = std::move(next);
+    LinkCache localCache;
+    LinkCache& patterns = linkCache ? *linkCache : localCache;
+    for (int a = 0; a < static_cast<int>(level.cells.size()); ++a) {
+        const Cell& source = level.cells[a];
+        // The links of a cell depend only on the open sides of the cells within `depth` steps:
+        // that neighbourhood is the key; an edit recomposes only the cells it changes.
+        std::string key(1, static_cast<char>(settings.depth));
+        for (int dz = -settings.depth; dz <= settings.depth; ++dz)
+            for (int dx = -settings.depth; dx <= settings.depth; ++dx) {
+                if (std::abs(dx) + std::abs(dz) > settings.depth)
+                    continue;
+                const int c = grid.cellAt(source.x + dx, source.z + dz);
+                key.push_back(static_cast<char>(c < 0 ? 0xff : grid.openSides(c).bits));
+            }
+        auto found = patterns.byNeighbourhood.find(key);
+        if (found == patterns.byNeighbourhood.end()) {
+            found = patterns.byNeighbourhood.emplace(key, walkLinks(grid, a, settings.depth)).first;
+            ++patterns.recomposed;
+        } else {
+            ++patterns.reused;
+        }
+        for (const WorldLink& w : found->second) {
+            const int to = grid.cellAt(source.x + w.dx, source.z + w.dz);
+            MRT_CHECK(to >= 0, "link to a missing cell (%d, %d)", source.x + w.dx, source.z + w.dz);
+            Link link = makeLink(a, w.fromSide, to, w.toSide);
+            if (w.turns.empty()) {
+                m_neighbourLinks.push_back(link);
+            } else {
+                link.through = composed(w.turns);
+                m_throughLinks.push_back(link);
             }
         }
+    }
+}
+
+std::vector<MrtSolver::WorldLink> MrtSolver::walkLinks(const LevelGrid& grid, int a, int depth) {
+    std::vector<WorldLink> links;
+    for (Side x : kAllSides) {
+        if (!grid.openSides(a).has(x))
+            continue;
+        // Walk outwards: (cell entered, side entered through, turns so far).
+        struct Step {
+            int cell;
+            Side entry;
+            std::vector<int> turns;
+        };
+        std::vector<Step> frontier;
+        const int b = grid.neighbour(a, x);
+        if (b >= 0 && grid.openSides(b).has(oppositeSide(x)))
+            frontier.push_back({b, oppositeSide(x), {}});
+        for (int hop = 1; hop <= depth && !frontier.empty(); ++hop) {
+            std::vector<Step> next;
+            for (const Step& step : frontier) {
+                links.push_back({grid.cellX(step.cell) - grid.cellX(a),
+                                 grid.cellZ(step.cell) - grid.cellZ(a), x, step.entry, step.turns});
+                if (hop == depth)
+                    continue;
+                for (Side y : kAllSides) {
+                    if (y == step.entry || !grid.openSides(step.cell).has(y))
+                        continue;
+                    const int c = grid.neighbour(step.cell, y);
+                    if (c < 0 || !grid.openSides(c).has(oppositeSide(y)))
+                        continue;
+                    Step onward{c, oppositeSide(y), step.turns};
+                    onward.turns.push_back(static_cast<int>(*turnBetween(step.entry, y)));
+                    next.push_back(std::move(onward));
+                }
+            }
+            frontier = std::move(next);
+        }
+    }
+    return links;
 }
 
 MrtSolver::Work MrtSolver::work(int iterations) const {

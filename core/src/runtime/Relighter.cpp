@@ -175,8 +175,10 @@ struct Relighter::State {
     std::unique_ptr<CellVisibility> visibility;
     /// Direct light per light, for the current layout.
     std::vector<std::pair<Light, LightContribution>> lights;
-    /// The MRT solver for the current layout and its settings.
+    /// The MRT solver for the current layout and its settings, and the pair links by
+    /// neighbourhood that survive layout edits.
     std::unique_ptr<MrtSolver> solver;
+    MrtSolver::LinkCache links;
     std::string solverKey;
     /// The last answer and what it was for.
     std::shared_ptr<const LevelLighting> last;
@@ -317,10 +319,16 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         mrt.tolerance = settings.bounceTolerance;
         const std::string solverKey = settingsText;
         const bool solverRebuilt = !state.solver || state.solverKey != solverKey;
+        const int recomposedBefore = state.links.recomposed, reusedBefore = state.links.reused;
         if (solverRebuilt) {
-            state.solver = std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt);
+            state.solver =
+                std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt, CacheLog{}, &state.links);
             state.solverKey = solverKey;
         }
+        plan["pairs"] = {{"cells_recomposed", state.links.recomposed - recomposedBefore},
+                         {"cells_reused", state.links.reused - reusedBefore},
+                         {"neighbour_links", state.solver->neighbourLinks()},
+                         {"through_links", state.solver->throughLinks()}};
         lighting->stages["operators"] = msSince(t);
         // Grey albedo and grey lights: one channel is exact.
         const bool single = state.solver->allGrey() && greyLights(level.lights);

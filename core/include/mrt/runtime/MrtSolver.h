@@ -5,7 +5,9 @@
 
 #include <Eigen/Core>
 
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace mrt {
@@ -60,8 +62,25 @@ struct MrtResult {
 /// two cells away). Float arithmetic on double precomputes.
 class MrtSolver {
 public:
+    /// A link in grid terms: light leaving a cell through `fromSide` reaches the cell at
+    /// offset (dx, dz) through its `toSide`, after crossing cells with these turns.
+    struct WorldLink {
+        int dx = 0, dz = 0;
+        Side fromSide = Side::North, toSide = Side::North;
+        std::vector<int> turns;
+    };
+    /// The pair links of cells by the open sides of their neighbourhood (the cells within
+    /// `depth` steps), kept across solvers: after a layout edit only the cells whose
+    /// neighbourhood changed (those within depth of the edit) are recomposed.
+    struct LinkCache {
+        std::map<std::string, std::vector<WorldLink>> byNeighbourhood;
+        int recomposed = 0; ///< cells whose links were walked (counts add up over solvers)
+        int reused = 0;     ///< cells whose links came from the cache
+    };
+
     MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cache,
-              const MrtSettings& settings, const CacheLog& log = {});
+              const MrtSettings& settings, const CacheLog& log = {},
+              LinkCache* linkCache = nullptr);
 
     const MrtSettings& settings() const { return m_settings; }
     /// The smallest k any module runs with (its basis may hold fewer than requested).
@@ -128,6 +147,9 @@ private:
         int begin = 0;  ///< first column
         int count = 0;  ///< columns
     };
+
+    /// The links leaving cell `a` of the grid, walked outwards up to `depth` cells.
+    static std::vector<WorldLink> walkLinks(const LevelGrid& grid, int a, int depth);
 
     const LevelMesh& m_mesh;
     MrtSettings m_settings;
