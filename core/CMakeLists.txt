@@ -24,15 +24,19 @@ add_library(mrt_core STATIC
   src/transport/TransferMatrix.cpp
   src/transport/ReferenceSolver.cpp
   src/transport/LitMesh.cpp
+  src/transport/RadianceGather.cpp
   src/precompute/InModuleTransfer.cpp
   src/precompute/LightingPrior.cpp
   src/precompute/ModuleBasis.cpp
   src/precompute/ModulePrecompute.cpp
   src/precompute/ModuleCache.cpp
   src/precompute/InterfaceField.cpp
+  src/precompute/ProbeOperators.cpp
   src/runtime/Relighter.cpp
   src/runtime/MrtSolver.cpp
   src/runtime/LightingError.cpp
+  src/runtime/SphericalHarmonics.cpp
+  src/runtime/LightProbes.cpp
 )
 target_include_directories(mrt_core PUBLIC include PRIVATE src)
 target_link_libraries(mrt_core

@@ -26,6 +26,11 @@ mrt_add_test(mrt_solver_test)
 mrt_add_test(interface_field_test)
 mrt_add_test(mrt_propagation_test)
 mrt_add_test(relighter_test)
+mrt_add_test(probe_sh_test)
+mrt_add_test(probe_operators_test)
+mrt_add_test(probe_lookup_test)
+mrt_add_test(probe_accuracy_test)
+mrt_add_test(probe_script_test)
 mrt_add_test(cli_test)
 add_dependencies(cli_test mrt)
 
@@ -39,6 +44,7 @@ mrt_add_test(level_files_test)
 mrt_add_test(script_test)
 mrt_add_test(script_cli_test)
 add_dependencies(script_cli_test mrt)
+
 
 # Every script under tests/scripts/ is one ctest entry, run headless through `mrt script`.
 # Saves go to the build tree; the MRT module cache too, so CI never writes to $HOME.
@@ -68,3 +74,9 @@ endif()
 
 # Benchmarks (not tests): built with the suite, run by hand or by `mrt bench`.
 add_subdirectory(bench)
+# The bench's CI smoke: it must run end to end and write its files (no timing is asserted).
+add_test(NAME bench.quick
+  COMMAND mrt bench --quick --out ${CMAKE_BINARY_DIR}/test_output/bench-quick
+          --cache-dir ${CMAKE_BINARY_DIR}/test_output/bench-cache)
+set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+

@@ -18,7 +18,9 @@ esac
 packages=(
     cmake ninja-build pkg-config g++ ccache
     libeigen3-dev libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev
-    libgtest-dev libbenchmark-dev
+    libgtest-dev libbenchmark-dev gnuplot-nox
+    libimgui-dev libglfw3-dev libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
+    glslang-tools libglm-dev libstb-dev xvfb xauth x11-apps imagemagick xdotool
 )
 
 missing=()
@@ -41,7 +43,7 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$jobs"
 
 case "$mode" in
-run) exec build/bin/mrt solve levels/default.json --method reference ;;
+run) exec build/bin/mrt-editor levels/default.json ;;
 test) exec ctest --test-dir build --output-on-failure -j "$jobs" ;;
 build) ;;
 esac

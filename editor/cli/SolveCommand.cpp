@@ -6,6 +6,7 @@
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/transport/DirectLight.h"
@@ -144,6 +145,7 @@ int runSolve(const SolveOptions& options) {
     Json mrtJson;
     int iterations = 0, neighbourLinks = 0, throughLinks = 0, usedK = 0, variantCount = 0;
     bool bounceConverged = true;
+    int probeCount = 0;
     Json plan;
     if (mrt) {
         // Fetch (or precompute on first use) the operators of every module variant.
@@ -171,6 +173,16 @@ int runSolve(const SolveOptions& options) {
         MrtResult result = solver.relight(direct, single);
         const double relightMs = msSince(relightStart);
         indirect = std::move(result.indirect);
+        // Probes light the dynamic objects: only when the level has some (the plan says so).
+        if (!level.objects.empty()) {
+            const auto probeStart = Clock::now();
+            LightProbes probes(level, mesh, cache, settings);
+            const double buildMs = msSince(probeStart);
+            probes.update(result, direct);
+            timings["probes"] = probes.lastUpdateMs();
+            timings["probe_operators"] = buildMs;
+            probeCount = probes.probeCount();
+        }
         timings["project"] = result.timings.project;
         timings["propagate"] = result.timings.propagate;
         timings["reconstruct"] = result.timings.reconstruct;
@@ -256,6 +268,7 @@ int runSolve(const SolveOptions& options) {
         out["power"] = {{"direct", power.direct}, {"indirect", power.indirect}};
         if (mrt) {
             out["iterations"] = iterations;
+            out["probes"] = probeCount;
             out["plan"] = plan;
             out["mrt"] = mrtJson;
         }

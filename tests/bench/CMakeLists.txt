@@ -10,3 +10,4 @@ function(mrt_add_bench name)
 endfunction()
 
 mrt_add_bench(mrt_kernels_bench)
+mrt_add_bench(probe_bench)

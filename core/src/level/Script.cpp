@@ -438,6 +438,42 @@ decltype(ScriptStep::action) parseExpect(const std::string& what, ObjectReader& 
                              "reference_tolerance");
         return e;
     }
+    if (what == "probe_irradiance") {
+        // Light probes at a point (not on a surface): at, normal, channel, value with its
+        // tolerances, reference_tolerance.
+        ExpectIrradiance e;
+        e.probe = true;
+        e.at = r.vec3("at");
+        e.normal = r.vec3("normal");
+        if (length(e.normal) == 0)
+            r.failKey("normal", "has zero length");
+        if (r.has("channel")) {
+            const std::string channel = r.string("channel");
+            if (channel == "r")
+                e.channel = 0;
+            else if (channel == "g")
+                e.channel = 1;
+            else if (channel == "b")
+                e.channel = 2;
+            else if (channel != "mean")
+                r.failKey("channel", "expected r, g, b or mean, got \"" + channel + "\"");
+        }
+        if (r.has("value")) {
+            e.value = r.number("value");
+            if (!r.has("tolerance") && !r.has("absolute_tolerance"))
+                r.fail(r.path(), "a value needs a tolerance (relative) or absolute_tolerance");
+            if (r.has("tolerance"))
+                e.tolerance = r.nonNegative("tolerance");
+            if (r.has("absolute_tolerance"))
+                e.absoluteTolerance = r.nonNegative("absolute_tolerance");
+        }
+        if (r.has("reference_tolerance"))
+            e.referenceTolerance = r.nonNegative("reference_tolerance");
+        if (!e.value && !e.referenceTolerance)
+            r.fail(r.path(), "a probe_irradiance expectation needs a value (with a tolerance) "
+                             "or a reference_tolerance");
+        return e;
+    }
     if (what == "level_equals")
         return ExpectLevelEquals{r.nonEmptyString("path")};
     if (what == "light") {
@@ -491,7 +527,8 @@ decltype(ScriptStep::action) parseExpect(const std::string& what, ObjectReader& 
     }
     r.failKey("expect", "unknown expectation \"" + what +
                             "\"; expected cell, empty, count, warning, irradiance, "
-                            "level_equals, light, object, material, setting or history");
+                            "level_equals, light, object, material, setting, history or "
+                            "probe_irradiance");
 }
 
 ScriptStep parseStep(const Json& j, int index, const std::string& source) {

@@ -2,7 +2,10 @@
 
 #include "mrt/level/LevelFiles.h"
 #include "mrt/level/LevelIO.h"
+#include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/SurfaceQuery.h"
+#include "mrt/transport/RadianceGather.h"
+#include "mrt/transport/RayScene.h"
 
 #include <cmath>
 #include <cstdio>
@@ -85,6 +88,8 @@ struct ScriptRunner::Run {
     bool lightingIsReference = false;
     std::shared_ptr<const LevelLighting> reference;
     std::uint64_t referenceCount = 0;
+    std::shared_ptr<const LightProbes> probes; ///< MRT light probes, for probe_irradiance
+    std::uint64_t probesCount = 0;
 
     LevelEditor& editor() { return self.m_editor; }
     const Level& level() { return self.m_editor.level(); }
@@ -186,7 +191,79 @@ struct ScriptRunner::Run {
         return e.channel < 0 ? mean(rgb) : rgb[e.channel];
     }
 
+    /// `actual` against a probe expectation's value and tolerances (worded as for surfaces).
+    Status checkValue(const ExpectIrradiance& e, double actual) const {
+        const double allowed = e.tolerance * std::abs(*e.value) + e.absoluteTolerance;
+        if (std::abs(actual - *e.value) <= allowed)
+            return {};
+        std::string tol = e.tolerance > 0 ? num(100 * e.tolerance) + "%" : "";
+        if (e.absoluteTolerance > 0)
+            tol += (tol.empty() ? "" : " + ") + num(e.absoluteTolerance) + " W/m^2";
+        const std::string range = allowed > 0 ? " within " + tol + " (" +
+                                                    num(*e.value - allowed) + " to " +
+                                                    num(*e.value + allowed) + ")"
+                                              : " exactly";
+        return Error{where(e) + ": expected " + num(*e.value) + " W/m^2" + range + ", got " +
+                     num(actual)};
+    }
+
+    /// Light probes of the level as it is now (MRT with the current settings).
+    Result<const LightProbes*> currentProbes() {
+        if (!probes || probesCount != editor().editCount()) {
+            Result<RelightSettings> s = settings(false);
+            if (!s)
+                return Error{s.error()};
+            Result<std::shared_ptr<const LightProbes>> lit = lightLevelProbes(level(), *s);
+            if (!lit)
+                return Error{lit.error()};
+            probes = *lit;
+            probesCount = editor().editCount();
+        }
+        return probes.get();
+    }
+
+    /// A probe_irradiance expectation: the probes, and/or the reference gathered there.
+    Status expectProbe(const ExpectIrradiance& e) {
+        Result<const LightProbes*> p = currentProbes();
+        if (!p)
+            return Error{"cannot light the level's probes: " + p.error()};
+        const std::optional<Vec3> rgb = (*p)->irradiance(*e.at, e.normal);
+        if (!rgb)
+            return Error{vecText(*e.at) + " is outside every cell"};
+        const double actual = e.channel < 0 ? mean(*rgb) : (*rgb)[e.channel];
+        if (e.value)
+            if (Status s = checkValue(e, actual); !s)
+                return s;
+        if (e.referenceTolerance) {
+            Result<const LevelLighting*> ref = referenceLighting();
+            if (!ref)
+                return Error{"cannot run the reference solve: " + ref.error()};
+            const LevelMesh& mesh = *(*ref)->mesh;
+            std::vector<Vec3> radiosity(mesh.vertices().size());
+            for (std::size_t i = 0; i < radiosity.size(); ++i)
+                radiosity[i] =
+                    mesh.vertices()[i].albedo * ((*ref)->direct[i] + (*ref)->indirect[i]);
+            const RayScene scene(mesh);
+            const Vec3 g = gatherIrradiance(mesh, scene, radiosity, *e.at, e.normal);
+            const double expected = e.channel < 0 ? mean(g) : g[e.channel];
+            const double allowed = *e.referenceTolerance * std::abs(expected);
+            if (!(std::abs(actual - expected) <= allowed))
+                return Error{where(e) + ": expected the reference value " + num(expected) +
+                             " W/m^2 within " + num(100 * *e.referenceTolerance) + "%, got " +
+                             num(actual) + " (off by " +
+                             num(100 * std::abs(actual - expected) /
+                                 std::max(std::abs(expected), 1e-300)) +
+                             "%)"};
+        }
+        return {};
+    }
+
     std::string where(const ExpectIrradiance& e) const {
+        if (e.probe)
+            return std::string("probe irradiance") +
+                   (e.channel < 0 ? " (mean of RGB)"
+                                  : std::string(" (") + "rgb"[e.channel] + ")") +
+                   " at " + vecText(*e.at) + " facing " + vecText(e.normal);
         std::string s = std::string(componentName(e.component)) + " irradiance";
         s += e.channel < 0 ? " (mean of RGB)" : std::string(" (") + "rgb"[e.channel] + ")";
         if (e.at)
@@ -242,6 +319,7 @@ struct ScriptRunner::Run {
     Status operator()(const RelightStep& s) {
         relightOverlay = s.settings;
         lighting.reset();
+        probes.reset();
         Result<const LevelLighting*> lit = current();
         if (!lit)
             return Error{"relight failed: " + lit.error()};
@@ -358,6 +436,8 @@ struct ScriptRunner::Run {
     }
 
     Status operator()(const ExpectIrradiance& e) {
+        if (e.probe)
+            return expectProbe(e);
         Result<const LevelLighting*> lit = current();
         if (!lit)
             return Error{"cannot light the level: " + lit.error()};
@@ -506,6 +586,8 @@ ScriptOutcome ScriptRunner::run(const Script& script) {
             nullptr,
             0,
             false,
+            nullptr,
+            0,
             nullptr,
             0};
     std::error_code ec;

@@ -1,6 +1,7 @@
 #include "mrt/runtime/Relighter.h"
 
 #include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/transport/CellVisibility.h"
 #include "mrt/transport/DirectLight.h"
@@ -179,6 +180,8 @@ struct Relighter::State {
     /// neighbourhood that survive layout edits.
     std::unique_ptr<MrtSolver> solver;
     MrtSolver::LinkCache links;
+    /// Probes for the current solver; replaced rather than updated while a result holds them.
+    std::shared_ptr<LightProbes> probes;
     std::string solverKey;
     /// The last answer and what it was for.
     std::shared_ptr<const LevelLighting> last;
@@ -324,6 +327,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             state.solver =
                 std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt, CacheLog{}, &state.links);
             state.solverKey = solverKey;
+            state.probes.reset();
         }
         plan["pairs"] = {{"cells_recomposed", state.links.recomposed - recomposedBefore},
                          {"cells_reused", state.links.reused - reusedBefore},
@@ -339,6 +343,16 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         lighting->stages["project"] = result.timings.project;
         lighting->stages["propagate"] = result.timings.propagate;
         lighting->stages["reconstruct"] = result.timings.reconstruct;
+        if (!level.objects.empty()) {
+            // Probes light the dynamic objects; a result handed out keeps its own.
+            t = Clock::now();
+            if (!state.probes || state.probes.use_count() > 1)
+                state.probes = std::make_shared<LightProbes>(level, mesh, *state.cache, mrt);
+            state.probes->update(result, lighting->direct);
+            lighting->probes = state.probes;
+            lighting->stages["probes"] = msSince(t);
+            plan["probe_count"] = state.probes->probeCount();
+        }
         lighting->k = state.solver->usedK();
         lighting->depth = settings.depth;
         lighting->iterations = result.iterations;

@@ -83,6 +83,9 @@ struct ExpectIrradiance {
     double tolerance = 0;                     ///< ...within this relative tolerance
     double absoluteTolerance = 0;             ///< ...plus this many W/m^2
     std::optional<double> referenceTolerance; ///< relative distance to the reference solve
+    /// "probe_irradiance": read the light probes at `at` (any point in a cell) facing `normal`
+    /// instead of a surface; the reference is the reference solve's radiosity gathered there.
+    bool probe = false;
 };
 /// The level equals a level file exactly.
 struct ExpectLevelEquals {

@@ -10,6 +10,8 @@
 
 namespace mrt {
 
+class LightProbes;
+
 /// Which solver lights a level.
 enum class RelightMethod : std::uint8_t {
     Reference = 0, ///< global solve, ground truth, seconds to minutes
@@ -46,6 +48,10 @@ struct LevelLighting {
     int depth = 0;              ///< propagation depth MRT ran with
     int iterations = 0;         ///< MRT bounce-loop iterations between modules
     Json stages = Json::object(); ///< wall time per stage, ms ("mesh", "direct", "project", ...)
+    /// Light probes (SH9 irradiance) for dynamic objects, after this relight; null when the
+    /// level has no objects (the plan skips them) or for the reference method. Never changed
+    /// after it is handed out.
+    std::shared_ptr<const LightProbes> probes;
     /// The simulation plan: what ran, what was skipped and why ("channels", "probes",
     /// "layout", "direct", "solver", "bounce", "skipped"). Every skip is exact.
     Json plan = Json::object();

@@ -1,0 +1,95 @@
+#include "GiPanel.h"
+
+#include "EditorApp.h"
+
+#include <imgui.h>
+
+#include <cmath>
+#include <string>
+
+namespace mrt::editor {
+
+namespace {
+
+/// Write one key of the level's settings (undoable), only when it changed.
+void setSetting(EditorApp& app, const char* key, const Json& value) {
+    const Json& settings = app.level().settings;
+    if (settings.contains(key) && settings[key] == value)
+        return;
+    app.apply(SetSetting{key, value});
+}
+
+} // namespace
+
+void GiPanel::draw(EditorApp& app) {
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    ImGui::SetNextWindowPos(ImVec2(display.x - 8 - 300, 414), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(300, display.y - 414 - 30), ImGuiCond_FirstUseEver);
+    if (!ImGui::Begin("GI")) {
+        ImGui::End();
+        return;
+    }
+    const RelightSettings s = app.relightSettings();
+    int method = int(s.method);
+    if (ImGui::Combo("method", &method, "reference\0mrt\0"))
+        setSetting(app, "method", method == 0 ? "reference" : "mrt");
+    int k = s.k;
+    if (ImGui::SliderInt("k", &k, 1, 64))
+        setSetting(app, "k", k);
+    int depth = s.depth;
+    if (ImGui::SliderInt("depth", &depth, 0, 2))
+        setSetting(app, "depth", depth);
+    int basis = s.basis == "direct" ? 1 : (s.basis == "indirect" ? 2 : 0);
+    if (ImGui::Combo("basis", &basis, "hybrid\0direct\0indirect\0"))
+        setSetting(app, "basis", basis == 1 ? "direct" : (basis == 2 ? "indirect" : "hybrid"));
+    float logTol = float(std::log10(s.tolerance));
+    if (ImGui::SliderFloat("log10 tolerance", &logTol, -8.0f, -1.0f, "%.1f"))
+        setSetting(app, "tolerance", std::pow(10.0, double(logTol)));
+    float logBounce = float(std::log10(s.bounceTolerance));
+    if (ImGui::SliderFloat("log10 bounce tol.", &logBounce, -6.0f, -1.0f, "%.1f"))
+        setSetting(app, "bounce_tolerance", std::pow(10.0, double(logBounce)));
+    int resolution = s.resolution > 0 ? s.resolution : kDefaultResolution;
+    if (ImGui::SliderInt("resolution", &resolution, 2, 16))
+        setSetting(app, "resolution", resolution);
+    int view = int(app.viewMode());
+    if (ImGui::Combo("view", &view, "full\0direct\0indirect\0albedo\0error\0wireframe\0"))
+        app.setViewMode(static_cast<render::ViewMode>(view));
+    ImGui::SliderFloat("exposure", &app.exposure(), 0.05f, 8.0f, "%.2f",
+                       ImGuiSliderFlags_Logarithmic);
+    ImGui::Checkbox("grid", &app.showGrid());
+    ImGui::Separator();
+    const auto& lit = app.lit();
+    if (lit.lighting) {
+        ImGui::Text("last relight %.1f ms (%s)%s", lit.lighting->milliseconds,
+                    lit.lighting->method == RelightMethod::Mrt ? "mrt" : "reference",
+                    app.relightBusy() ? ", relighting..." : "");
+        std::string stages;
+        for (auto it = lit.lighting->stages.begin(); it != lit.lighting->stages.end(); ++it) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "%s %.1f  ", it.key().c_str(), it.value().get<double>());
+            stages += buf;
+        }
+        ImGui::TextWrapped("stages ms: %s", stages.c_str());
+        if (lit.lighting->method == RelightMethod::Mrt)
+            ImGui::Text("k used %d, depth %d, bounce iterations %d", lit.lighting->k,
+                        lit.lighting->depth, lit.lighting->iterations);
+    } else {
+        ImGui::TextDisabled(app.relightBusy() ? "relighting..." : "no lighting yet");
+    }
+    if (!app.relightError().empty())
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", app.relightError().c_str());
+    if (lit.lighting && !lit.lighting->plan.empty()) {
+        if (ImGui::TreeNode("simulation plan")) {
+            for (auto it = lit.lighting->plan.begin(); it != lit.lighting->plan.end(); ++it)
+                ImGui::TextWrapped("%s: %s", it.key().c_str(),
+                                   it.value().is_string() ? it.value().get<std::string>().c_str()
+                                                          : it.value().dump().c_str());
+            ImGui::TreePop();
+        }
+    } else {
+        ImGui::TextDisabled("simulation plan: none reported");
+    }
+    ImGui::End();
+}
+
+} // namespace mrt::editor

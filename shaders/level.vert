@@ -1,0 +1,31 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec3 inAlbedo;
+layout(location = 3) in vec2 inAtlasUv;
+layout(location = 4) in vec2 inFaceUv;
+layout(location = 5) in int inCell;
+
+layout(location = 0) out vec3 outPosition;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec3 outAlbedo;
+layout(location = 3) out vec2 outAtlasUv;
+layout(location = 4) out vec2 outFaceUv;
+layout(location = 5) flat out int outCell;
+
+// The depth pre-pass and the shading pass (depth test EQUAL) run this same module, so both
+// compute gl_Position with the same instructions. (An `invariant` qualifier would say so too,
+// but lavapipe's SPIR-V front end warns about it through the debug messenger.)
+
+void main() {
+    outPosition = inPosition;
+    outNormal = inNormal;
+    outAlbedo = inAlbedo;
+    outAtlasUv = inAtlasUv;
+    outFaceUv = inFaceUv;
+    outCell = inCell;
+    gl_Position = frame.viewProj * vec4(inPosition, 1.0);
+}
