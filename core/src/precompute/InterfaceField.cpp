@@ -47,81 +47,6 @@ Vec3 outward(Side side) {
     return {};
 }
 
-/// A frame on a side's square: p(a, h) = origin + s (a right + h up), light travelling
-/// along +inward (into the receiving cell).
-struct SideFrame {
-    Vec3 origin, right, up{0, 1, 0}, inward;
-};
-
-/// Frame of light entering this cell through `side`: right is the right hand of someone
-/// inside looking out through the side.
-SideFrame entryFrame(Side side, double s) {
-    const Vec3 n = outward(side);
-    const Vec3 r = cross(n, Vec3{0, 1, 0});
-    const Vec3 centre = Vec3{s / 2, 0, s / 2} + n * (s / 2);
-    return {centre - r * (s / 2), r, {0, 1, 0}, -n};
-}
-
-/// Frame of light leaving this cell through `side`, as the receiving neighbour sees it (its
-/// entry frame), expressed in this cell's coordinates.
-SideFrame exitFrame(Side side, double s) {
-    const Vec3 n = outward(side);
-    const Vec3 r = cross(n, Vec3{0, 1, 0});
-    const Vec3 centre = Vec3{s / 2, 0, s / 2} + n * (s / 2);
-    return {centre + r * (s / 2), -r, {0, 1, 0}, n};
-}
-
-/// Shirley-Chiu concentric map, [-1, 1]^2 -> unit disk, area-preserving up to pi / 4.
-void squareToDisk(double a, double b, double& x, double& y) {
-    if (a == 0 && b == 0) {
-        x = y = 0;
-        return;
-    }
-    double r, phi;
-    if (std::abs(a) > std::abs(b)) {
-        r = a;
-        phi = kPi / 4 * (b / a);
-    } else {
-        r = b;
-        phi = kPi / 2 - kPi / 4 * (a / b);
-    }
-    x = r * std::cos(phi);
-    y = r * std::sin(phi);
-}
-
-/// Its inverse, unit disk -> [-1, 1]^2.
-void diskToSquare(double x, double y, double& a, double& b) {
-    const double r = std::sqrt(x * x + y * y);
-    if (r == 0) {
-        a = b = 0;
-        return;
-    }
-    double phi = std::atan2(y, x);
-    if (phi < -kPi / 4)
-        phi += 2 * kPi;
-    if (phi < kPi / 4) {
-        a = r;
-        b = phi * a / (kPi / 4);
-    } else if (phi < 3 * kPi / 4) {
-        b = r;
-        a = -(phi - kPi / 2) * b / (kPi / 4);
-    } else if (phi < 5 * kPi / 4) {
-        a = -r;
-        b = (phi - kPi) * a / (kPi / 4);
-    } else {
-        b = -r;
-        a = -(phi - 3 * kPi / 2) * b / (kPi / 4);
-    }
-}
-
-/// Bin index of (position a, h in [0,1]; direction square u, v in [0,1]).
-int binIndex(const InterfaceSettings& s, double a, double h, double u, double v) {
-    auto cellOf = [](double t, int n) { return std::clamp(static_cast<int>(t * n), 0, n - 1); };
-    const int pi = cellOf(a, s.positions), pj = cellOf(h, s.positions);
-    const int du = cellOf(u, s.directions), dv = cellOf(v, s.directions);
-    return ((pj * s.positions + pi) * s.directions + dv) * s.directions + du;
-}
-
 /// One jittered ray of a bin: its start on the square and its direction of travel.
 struct BinRay {
     Vec3 origin;
@@ -222,6 +147,68 @@ private:
 
 } // namespace
 
+SideFrame entryFrame(Side side, double s) {
+    const Vec3 n = outward(side);
+    const Vec3 r = cross(n, Vec3{0, 1, 0});
+    const Vec3 centre = Vec3{s / 2, 0, s / 2} + n * (s / 2);
+    return {centre - r * (s / 2), r, {0, 1, 0}, -n};
+}
+
+SideFrame exitFrame(Side side, double s) {
+    const Vec3 n = outward(side);
+    const Vec3 r = cross(n, Vec3{0, 1, 0});
+    const Vec3 centre = Vec3{s / 2, 0, s / 2} + n * (s / 2);
+    return {centre + r * (s / 2), -r, {0, 1, 0}, n};
+}
+
+void squareToDisk(double a, double b, double& x, double& y) {
+    if (a == 0 && b == 0) {
+        x = y = 0;
+        return;
+    }
+    double r, phi;
+    if (std::abs(a) > std::abs(b)) {
+        r = a;
+        phi = kPi / 4 * (b / a);
+    } else {
+        r = b;
+        phi = kPi / 2 - kPi / 4 * (a / b);
+    }
+    x = r * std::cos(phi);
+    y = r * std::sin(phi);
+}
+
+void diskToSquare(double x, double y, double& a, double& b) {
+    const double r = std::sqrt(x * x + y * y);
+    if (r == 0) {
+        a = b = 0;
+        return;
+    }
+    double phi = std::atan2(y, x);
+    if (phi < -kPi / 4)
+        phi += 2 * kPi;
+    if (phi < kPi / 4) {
+        a = r;
+        b = phi * a / (kPi / 4);
+    } else if (phi < 3 * kPi / 4) {
+        b = r;
+        a = -(phi - kPi / 2) * b / (kPi / 4);
+    } else if (phi < 5 * kPi / 4) {
+        a = -r;
+        b = (phi - kPi) * a / (kPi / 4);
+    } else {
+        b = -r;
+        a = -(phi - 3 * kPi / 2) * b / (kPi / 4);
+    }
+}
+
+int fieldBinIndex(const InterfaceSettings& s, double a, double h, double u, double v) {
+    auto cellOf = [](double t, int n) { return std::clamp(static_cast<int>(t * n), 0, n - 1); };
+    const int pi = cellOf(a, s.positions), pj = cellOf(h, s.positions);
+    const int du = cellOf(u, s.directions), dv = cellOf(v, s.directions);
+    return ((pj * s.positions + pi) * s.directions + dv) * s.directions + du;
+}
+
 InterfaceBinOperators computeInterfaceBinOperators(const ModuleMesh& mesh, Side side,
                                                    const InterfaceSettings& settings) {
     MRT_CHECK(openSidesAtRotation0(mesh.type()).has(side), "%s has a wall at %s",
@@ -288,7 +275,7 @@ Eigen::MatrixXd computeThroughBinOperator(Turn turn, double cellSize,
                 const double a = dot(local, out.right) / s, h = dot(local, out.up) / s;
                 double u, v;
                 diskToSquare(dot(ray.direction, out.right), dot(ray.direction, out.up), u, v);
-                const int target = binIndex(settings, a, h, 0.5 * (u + 1), 0.5 * (v + 1));
+                const int target = fieldBinIndex(settings, a, h, 0.5 * (u + 1), 0.5 * (v + 1));
                 through(target, static_cast<int>(b)) += 1.0 / raysPerBin;
             });
         }

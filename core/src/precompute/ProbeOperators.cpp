@@ -28,65 +28,6 @@ constexpr double kPi = std::numbers::pi;
 /// solid-angle quadrature is accurate to about 0.1%.
 constexpr int kSamplesPerCellEdge = 64;
 
-/// Frame of light entering a cell through `side` (as InterfaceField.cpp's entryFrame): a
-/// point of the side's square is origin + s (a right + h up), a, h in [0, 1]; light travels
-/// along `inward`.
-struct EntryFrame {
-    Vec3 origin, right, up{0, 1, 0}, inward;
-};
-
-Vec3 outward(Side side) {
-    switch (side) {
-    case Side::North: return {0, 0, -1};
-    case Side::East: return {1, 0, 0};
-    case Side::South: return {0, 0, 1};
-    case Side::West: return {-1, 0, 0};
-    }
-    return {};
-}
-
-EntryFrame entryFrame(Side side, double s) {
-    const Vec3 n = outward(side);
-    const Vec3 r = cross(n, Vec3{0, 1, 0});
-    const Vec3 centre = Vec3{s / 2, 0, s / 2} + n * (s / 2);
-    return {centre - r * (s / 2), r, {0, 1, 0}, -n};
-}
-
-/// Inverse of the Shirley-Chiu concentric map (unit disk -> [-1, 1]^2), as the interface
-/// fields bin their directions.
-void diskToSquare(double x, double y, double& a, double& b) {
-    const double r = std::sqrt(x * x + y * y);
-    if (r == 0) {
-        a = b = 0;
-        return;
-    }
-    double phi = std::atan2(y, x);
-    if (phi < -kPi / 4)
-        phi += 2 * kPi;
-    if (phi < kPi / 4) {
-        a = r;
-        b = phi * a / (kPi / 4);
-    } else if (phi < 3 * kPi / 4) {
-        b = r;
-        a = -(phi - kPi / 2) * b / (kPi / 4);
-    } else if (phi < 5 * kPi / 4) {
-        a = -r;
-        b = (phi - kPi) * a / (kPi / 4);
-    } else {
-        b = -r;
-        a = -(phi - 3 * kPi / 2) * b / (kPi / 4);
-    }
-}
-
-/// Bin of the interface field at square position (a, h) and direction square (u, v), all in
-/// [0, 1] (the layout of InterfaceField.cpp).
-int fieldBin(const InterfaceSettings& s, double a, double h, double u, double v) {
-    auto cellOf = [](double t, int n) { return std::clamp(static_cast<int>(t * n), 0, n - 1); };
-    const int pi = cellOf(a, s.positions), pj = cellOf(h, s.positions);
-    const int du = cellOf(u, s.directions), dv = cellOf(v, s.directions);
-    return ((pj * s.positions + pi) * s.directions + dv) * s.directions + du;
-}
-
 Vec3 localProbePosition(int slot, const ProbeSettings& settings, double s) {
     const int grid = settings.grid;
     const int ix = slot % grid, iz = (slot / grid) % grid, iy = slot / (grid * grid);
@@ -152,7 +93,7 @@ Eigen::MatrixXd computeProbeFieldBinOperator(double cellSize, Side side,
                                              const ProbeSettings& settings) {
     const int probes = settings.grid * settings.grid * settings.grid;
     const double s = cellSize;
-    const EntryFrame frame = entryFrame(side, s);
+    const SideFrame frame = entryFrame(side, s);
     const int m = kSamplesPerCellEdge;
     const double pieceArea = (s / m) * (s / m);
     Eigen::MatrixXd out = Eigen::MatrixXd::Zero(probes * kShCount, interfaces.binCount());
@@ -172,7 +113,7 @@ Eigen::MatrixXd computeProbeFieldBinOperator(double cellSize, Side side,
                     continue;
                 double u, v;
                 diskToSquare(dot(d, frame.right), dot(d, frame.up), u, v);
-                const int bin = fieldBin(interfaces, a, h, 0.5 * (u + 1), 0.5 * (v + 1));
+                const int bin = fieldBinIndex(interfaces, a, h, 0.5 * (u + 1), 0.5 * (v + 1));
                 const double solidAngle = pieceArea * cosAtOpening / r2;
                 const auto y = shBasis(-d);
                 for (int i = 0; i < kShCount; ++i)

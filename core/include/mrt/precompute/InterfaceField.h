@@ -30,6 +30,24 @@ Side exitSide(Side entry, Turn turn);
 /// The turn from entry side to exit side; empty when they are the same side.
 std::optional<Turn> turnBetween(Side entry, Side exit);
 
+/// A frame on a side's square, in the cell frame: p(a, h) = origin + s (a right + h up) for
+/// a, h in [0, 1]; light travels along +inward (into the receiving cell).
+struct SideFrame {
+    Vec3 origin, right, up{0, 1, 0}, inward;
+};
+/// Frame of light entering a cell through `side`: right is the right hand of someone inside
+/// looking out through the side.
+SideFrame entryFrame(Side side, double cellSize);
+/// Frame of light leaving a cell through `side`, as the receiving neighbour sees it (its entry
+/// frame), in this cell's coordinates.
+SideFrame exitFrame(Side side, double cellSize);
+/// Shirley-Chiu concentric map, [-1, 1]^2 -> unit disk (equal areas), and its inverse: how
+/// field directions are binned (the disk is the projected hemisphere).
+void squareToDisk(double a, double b, double& x, double& y);
+void diskToSquare(double x, double y, double& a, double& b);
+/// Bin index of a field sample: square position (a, h) and direction square (u, v), in [0, 1].
+int fieldBinIndex(const InterfaceSettings& settings, double a, double h, double u, double v);
+
 /// Light field of an interface, in the frame of the cell it enters: radiance (W/m^2/sr)
 /// averaged over bins of position on the square x incoming direction. Directions are binned
 /// on the concentric map of the projected hemisphere, so every bin has the same area and
