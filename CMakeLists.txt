@@ -11,6 +11,7 @@ endif()
 option(MRT_BUILD_TESTS "Build the test suite and benchmarks" ON)
 option(MRT_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(MRT_BUILD_EDITOR "Build the Vulkan renderer, mrt render and the mrt-editor GUI" ON)
+include(cmake/Sanitizers.cmake) # MRT_SANITIZE, MRT_FUZZ
 
 if(MRT_USE_CCACHE)
   find_program(MRT_CCACHE ccache)

@@ -45,6 +45,13 @@ mrt_add_test(script_test)
 mrt_add_test(script_cli_test)
 add_dependencies(script_cli_test mrt)
 
+# Stability: numerical hard cases, random levels, limits, data safety (README "Stability").
+mrt_add_test(stability_numerics_test)
+mrt_add_test(random_levels_test)
+mrt_add_test(stability_limits_test)
+add_dependencies(stability_limits_test mrt)
+mrt_add_test(stability_cache_cli_test)
+add_dependencies(stability_cache_cli_test mrt)
 
 # Every script under tests/scripts/ is one ctest entry, run headless through `mrt script`.
 # Saves go to the build tree; the MRT module cache too, so CI never writes to $HOME.
@@ -80,3 +87,7 @@ add_test(NAME bench.quick
           --cache-dir ${CMAKE_BINARY_DIR}/test_output/bench-cache)
 set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
+# libFuzzer targets and their smoke runs (MRT_FUZZ=ON, clang).
+if(MRT_FUZZ)
+  add_subdirectory(fuzz)
+endif()

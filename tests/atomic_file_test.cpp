@@ -1,8 +1,14 @@
 #include "mrt/util/AtomicFile.h"
 
+#include "mrt/level/LevelIO.h"
+#include "mrt/precompute/ModuleCache.h"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <functional>
 #include <csignal>
 #include <filesystem>
 #include <string>
@@ -133,6 +139,163 @@ TEST_F(AtomicFileTest, KilledWriterLeavesOldOrNewFile) {
     }
     // The test only means something if some kills landed during the write.
     EXPECT_GT(killedEarly, 0);
+}
+
+/// What a series of SIGKILLs during a save left behind.
+struct KillOutcomes {
+    int old = 0, fresh = 0, midWrite = 0; ///< midWrite: a temporary file was left (killed in it)
+};
+
+/// Fork children that run `save`, SIGKILL each after a delay swept over [from, to] (counted
+/// from the moment the child's temporary file appears when `afterTemporary`, else from the
+/// fork), and check with `check` that the target holds a loadable old or new version every
+/// time. Stops after `wantMidWrite` kills landed while the temporary file existed, or after
+/// `maxTries`.
+KillOutcomes killDuringSaves(const fs::path& dir, const std::string& name,
+                             const std::function<void()>& restoreOld,
+                             const std::function<bool()>& save,
+                             const std::function<int()>& check, std::chrono::microseconds from,
+                             std::chrono::microseconds to, int wantMidWrite, int maxTries,
+                             bool afterTemporary = false) {
+    KillOutcomes out;
+    for (int attempt = 0; attempt < maxTries && out.midWrite < wantMidWrite; ++attempt) {
+        restoreOld();
+        // A sweep with a golden-ratio stride, so successive tries cover the window evenly.
+        const double t = std::fmod(attempt * 0.6180339887, 1.0);
+        const auto delay = from + std::chrono::microseconds(static_cast<long>(
+                                      t * static_cast<double>((to - from).count())));
+        pid_t child = ::fork();
+        if (child < 0) {
+            ADD_FAILURE() << "fork failed";
+            return out;
+        }
+        if (child == 0)
+            ::_exit(save() ? 0 : 1);
+        if (afterTemporary) {
+            // Wait (up to 30 s) until the child has opened its temporary file: it is writing.
+            const std::string tmp = (dir / name).string() + ".tmp-" + std::to_string(child);
+            const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+            auto running = [child] {
+                siginfo_t info{};
+                return ::waitid(P_PID, static_cast<id_t>(child), &info,
+                                WEXITED | WNOHANG | WNOWAIT) == 0 &&
+                       info.si_pid == 0;
+            };
+            while (!fs::exists(tmp) && std::chrono::steady_clock::now() < giveUp && running())
+                std::this_thread::yield();
+        }
+        std::this_thread::sleep_for(delay);
+        ::kill(child, SIGKILL);
+        int status = 0;
+        ::waitpid(child, &status, 0);
+        bool leftTemporary = false;
+        for (const fs::directory_entry& e : fs::directory_iterator(dir))
+            if (e.path().filename().string().starts_with(name + ".tmp-")) {
+                leftTemporary = true;
+                fs::remove(e.path());
+            }
+        const int version = check(); // 0 old, 1 new, -1 neither (or not loadable)
+        EXPECT_NE(version, -1) << "after a kill at " << delay.count() << " us";
+        if (version == -1)
+            return out;
+        if (WIFEXITED(status))
+            EXPECT_EQ(version, 1) << "the child finished, so the new version must be in place";
+        out.old += version == 0;
+        out.fresh += version == 1;
+        out.midWrite += leftTemporary;
+    }
+    return out;
+}
+
+template <typename F> std::chrono::microseconds timed(F&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
+                                                                 start);
+}
+
+// A child saves a large level over a small one through saveLevel (serialize, write, fsync,
+// rename) and is SIGKILLed during the write; the level file left must load and be exactly
+// the old level or exactly the new one.
+TEST_F(AtomicFileTest, KilledLevelSaveLeavesTheOldLevelLoadable) {
+    const std::string path = (m_dir / "level.json").string();
+    Level oldLevel;
+    oldLevel.name = "old";
+    oldLevel.cells.push_back(Cell{});
+    Level newLevel;
+    newLevel.name = "new";
+    newLevel.settings["resolution"] = 1;
+    for (int z = 0; z < 250; ++z)
+        for (int x = 0; x < 256; ++x) {
+            Cell c;
+            c.x = x;
+            c.z = z;
+            c.module = kAllModuleTypes[(x + z) % kModuleTypeCount];
+            c.rotation = 90 * (x % 4);
+            newLevel.cells.push_back(c);
+        }
+    // The write starts after serializing (most of the time) and lasts about as long as a
+    // plain atomic write of the text: kill within that window after the temporary appears.
+    const auto total = timed([&] { ASSERT_TRUE(saveLevel(newLevel, path).ok()); });
+    const std::string text = *readFile(path);
+    const auto write = timed([&] { ASSERT_TRUE(writeFileAtomically(path, text).ok()); });
+    const KillOutcomes o = killDuringSaves(
+        m_dir, "level.json", [&] { ASSERT_TRUE(saveLevel(oldLevel, path).ok()); },
+        [&] { return saveLevel(newLevel, path).ok(); },
+        [&] {
+            const Result<Level> loaded = loadLevel(path);
+            if (!loaded)
+                return -1;
+            return *loaded == oldLevel ? 0 : (*loaded == newLevel ? 1 : -1);
+        },
+        std::chrono::microseconds(0), write + std::chrono::microseconds(500), 3, 40, true);
+    std::printf("level save of %zu bytes (%lld us, write %lld us): %d kills left the old level, "
+                "%d the new one, %d landed mid-write\n",
+                text.size(), static_cast<long long>(total.count()),
+                static_cast<long long>(write.count()), o.old, o.fresh, o.midWrite);
+    EXPECT_GT(o.midWrite, 0) << "no kill landed while the file was being written";
+    EXPECT_EQ(fileNames(), std::vector<std::string>{"level.json"});
+}
+
+// The same for a module cache file: a killed writer leaves the previous cache file, which
+// still passes every check and loads.
+TEST_F(AtomicFileTest, KilledCacheWriteLeavesTheOldCacheLoadable) {
+    const std::string path = (m_dir / "cross-r8-test.mrtc").string();
+    auto module = [](int n, int k, double fill) {
+        PrecomputedModule m;
+        m.variant.type = ModuleType::Cross;
+        m.grey = true;
+        m.vertexCount = n;
+        for (std::size_t b = 0; b < kBasisTypeCount; ++b) {
+            ModuleBasis& basis = m.bases[0][b];
+            basis.type = kAllBasisTypes[b];
+            basis.directFromCoeff = Eigen::MatrixXd::Constant(n, k, fill);
+            basis.indirectFromCoeff = Eigen::MatrixXd::Constant(n, k, fill);
+            basis.coeffFromDirect = Eigen::MatrixXd::Constant(k, n, fill);
+            basis.singularValues = Eigen::VectorXd::Constant(k, fill);
+            basis.area = Eigen::VectorXd::Constant(n, 0.25);
+        }
+        return m;
+    };
+    const PrecomputedModule oldModule = module(20, 4, 1.0), newModule = module(4000, 64, 2.0);
+    constexpr std::uint64_t kKey = 42;
+    const auto total = timed([&] { ASSERT_TRUE(writeCacheFile(path, newModule, kKey).ok()); });
+    const KillOutcomes o = killDuringSaves(
+        m_dir, "cross-r8-test.mrtc",
+        [&] { ASSERT_TRUE(writeCacheFile(path, oldModule, kKey).ok()); },
+        [&] { return writeCacheFile(path, newModule, kKey).ok(); },
+        [&] {
+            const Result<PrecomputedModule> read = readCacheFile(path, kKey);
+            if (!read)
+                return -1;
+            return read->vertexCount == 20 ? 0 : (read->vertexCount == 4000 ? 1 : -1);
+        },
+        std::chrono::microseconds(0), total, 3, 40, true);
+    std::printf("cache write (%lld us): %d kills left the old file, %d the new one, %d landed "
+                "mid-write\n",
+                static_cast<long long>(total.count()), o.old, o.fresh, o.midWrite);
+    EXPECT_GT(o.midWrite, 0) << "no kill landed while the file was being written";
+    EXPECT_EQ(fileNames(), std::vector<std::string>{"cross-r8-test.mrtc"});
 }
 
 } // namespace

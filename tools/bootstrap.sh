@@ -44,6 +44,28 @@ cmake --build build -j "$jobs"
 
 case "$mode" in
 run) exec build/bin/mrt-editor levels/default.json ;;
-test) exec ctest --test-dir build --output-on-failure -j "$jobs" ;;
+test)
+    status=0
+    ctest --test-dir build --output-on-failure -j "$jobs" || status=$?
+    # The suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan, -O1,
+    # no editor: the Vulkan driver is not instrumented). With clang installed it is the clang
+    # build and adds the fuzz smoke runs (fuzz.*); otherwise g++ without them. MRT_ASAN=1
+    # turns it on (it doubles the suite's time, past what CI allows). See README "Stability".
+    if [ "${MRT_ASAN:-0}" = 1 ]; then
+        asan=(-DMRT_SANITIZE=ON)
+        for cxx in clang++-14 clang++; do
+            if command -v "$cxx" >/dev/null; then
+                asan=(-DCMAKE_CXX_COMPILER="$cxx" -DMRT_FUZZ=ON)
+                break
+            fi
+        done
+        cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
+            -DMRT_BUILD_EDITOR=OFF "${asan[@]}"
+        cmake --build build-asan -j "$jobs"
+        UBSAN_OPTIONS="suppressions=$PWD/cmake/ubsan.supp:print_stacktrace=1" \
+            ctest --test-dir build-asan --output-on-failure -j "$jobs" || status=$?
+    fi
+    exit "$status"
+    ;;
 build) ;;
 esac

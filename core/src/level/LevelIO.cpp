@@ -1,11 +1,14 @@
 #include "mrt/level/LevelIO.h"
 
+#include "mrt/geometry/ModuleMesh.h"
 #include "mrt/util/AtomicFile.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <filesystem>
 #include <initializer_list>
 #include <iterator>
 #include <limits>
@@ -157,16 +160,41 @@ private:
     }
 };
 
+/// `text` with control characters escaped ("\n", "\u0001"), so a message that quotes a key or a
+/// value from the file stays on one line.
+std::string oneLine(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n')
+            out += "\\n";
+        else if (c == '\r')
+            out += "\\r";
+        else if (c == '\t')
+            out += "\\t";
+        else if (u < 0x20 || u == 0x7f) {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\u%04x", u);
+            out += escaped;
+        } else
+            out += c;
+    }
+    return out;
+}
+
 Error jsonSyntaxError(const std::string& text, const std::string& source) {
     ErrorLocator locator;
     Json::sax_parse(text, &locator);
-    std::string where = source + ": " + (locator.path.empty() ? "" : locator.path + ": ");
+    std::string where = locator.path.empty() ? "" : locator.path + ": ";
     // Out-of-range number: nlohmann refuses numbers too large for a double.
     if (locator.errorId == 406)
-        return Error{where + "expected a finite number, got " + locator.token +
-                     " (too large for a double)"};
-    return Error{where + "invalid JSON at byte " + std::to_string(locator.byte) + ": " +
-                 locator.message};
+        return Error{source + ": " +
+                     oneLine(where + "expected a finite number, got " + locator.token +
+                             " (too large for a double)")};
+    return Error{source + ": " +
+                 oneLine(where + "invalid JSON at byte " + std::to_string(locator.byte) + ": " +
+                         locator.message)};
 }
 
 // ---- Validation -------------------------------------------------------------------------------
@@ -191,7 +219,7 @@ private:
     Error m_error;
 
     bool fail(const std::string& path, const std::string& problem) {
-        m_error.message = m_source + ": " + (path.empty() ? "" : path + ": ") + problem;
+        m_error.message = m_source + ": " + oneLine((path.empty() ? "" : path + ": ") + problem);
         return false;
     }
     bool expected(const std::string& path, const char* what, const Json& got) {
@@ -231,7 +259,41 @@ private:
     bool readCell(const Json& j, const std::string& path, Cell& cell);
     bool readLight(const Json& j, const std::string& path, Light& light);
     bool readObject(const Json& j, const std::string& path, Object& object);
+    bool checkPosition(const std::string& path, const Vec3& position);
+    bool readSettings(const Json& j, Level& level);
 };
+
+bool LevelReader::checkPosition(const std::string& path, const Vec3& position) {
+    for (int i = 0; i < 3; ++i)
+        if (std::abs(position[i]) > kMaxPositionMetres)
+            return fail(indexPath(path, i), "coordinate " + formatNumber(position[i]) +
+                                                " is out of range (at most " +
+                                                formatNumber(kMaxPositionMetres) +
+                                                " metres from 0)");
+    return true;
+}
+
+bool LevelReader::readSettings(const Json& j, Level& level) {
+    if (!expectObject(j, "settings"))
+        return false;
+    level.settings = j;
+    // The tessellation decides the mesh size: refuse what would not fit before anything
+    // allocates it. The other settings are checked where they are used (Relighter).
+    int resolution = kDefaultResolution;
+    if (auto it = j.find("resolution"); it != j.end()) {
+        if (!it->is_number_integer() || it->get<std::int64_t>() < 1 ||
+            it->get<std::int64_t>() > kMaxResolution)
+            return fail("settings.resolution", "expected an integer in [1, " +
+                                                   std::to_string(kMaxResolution) + "], got " +
+                                                   describe(*it));
+        resolution = it->get<int>();
+    }
+    if (Status s = checkLevelResolution(level, resolution, m_source, "settings.resolution"); !s) {
+        m_error.message = s.error();
+        return false;
+    }
+    return true;
+}
 
 bool LevelReader::readValue(const Json& j, const std::string& path, std::string& out) {
     if (!j.is_string())
@@ -404,12 +466,18 @@ bool LevelReader::readLight(const Json& j, const std::string& path, Light& light
                     "unknown light type \"" + type + "\"; expected point or spot");
 
     if (!readRequired(j, path, "position", light.position) ||
-        !readRequired(j, path, "intensity", light.intensity))
+        !readRequired(j, path, "intensity", light.intensity) ||
+        !checkPosition(childPath(path, "position"), light.position))
         return false;
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         if (light.intensity[i] < 0)
             return fail(indexPath(childPath(path, "intensity"), i),
                         "intensity " + formatNumber(light.intensity[i]) + " is negative");
+        if (light.intensity[i] > kMaxIntensity)
+            return fail(indexPath(childPath(path, "intensity"), i),
+                        "intensity " + formatNumber(light.intensity[i]) + " is above the limit of " +
+                            formatNumber(kMaxIntensity) + " W/sr");
+    }
 
     if (light.type == LightType::Point) {
         light.extra = unknownKeys(j, {"type", "position", "intensity"});
@@ -458,11 +526,13 @@ bool LevelReader::readObject(const Json& j, const std::string& path, Object& obj
                     "unknown object type \"" + type + "\"; expected sphere");
     object.type = ObjectType::Sphere;
     if (!readRequired(j, path, "position", object.position) ||
-        !readOptional(j, path, "radius", object.radius))
+        !readOptional(j, path, "radius", object.radius) ||
+        !checkPosition(childPath(path, "position"), object.position))
         return false;
-    if (object.radius <= 0)
+    if (object.radius <= 0 || object.radius > kMaxPositionMetres)
         return fail(childPath(path, "radius"),
-                    "radius " + formatNumber(object.radius) + " must be above 0");
+                    "radius " + formatNumber(object.radius) + " must be above 0 and at most " +
+                        formatNumber(kMaxPositionMetres) + " metres");
     object.extra = unknownKeys(j, {"type", "position", "radius"});
     return true;
 }
@@ -477,10 +547,10 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
     if (!readOptional(root, "", "name", level.name) ||
         !readOptional(root, "", "cell_size", level.cellSize))
         return false;
-    if (level.cellSize <= 0 || level.cellSize > kMaxCellSize)
+    if (level.cellSize < kMinCellSize || level.cellSize > kMaxCellSize)
         return fail("cell_size", "cell size " + formatNumber(level.cellSize) +
-                                     " must be above 0 and at most " + formatNumber(kMaxCellSize) +
-                                     " metres");
+                                     " must be above 0 (at least " + formatNumber(kMinCellSize) +
+                                     ") and at most " + formatNumber(kMaxCellSize) + " metres");
 
     if (auto it = root.find("materials"); it != root.end()) {
         if (!readMaterials(*it, "materials", level.materials, level.materials.extra))
@@ -493,6 +563,7 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
     if (!cells->is_array())
         return expected("cells", "an array", *cells);
     std::map<std::pair<int, int>, std::size_t> cellIndexAt;
+    int minX = 0, maxX = 0, minZ = 0, maxZ = 0;
     for (std::size_t i = 0; i < cells->size(); ++i) {
         std::string path = indexPath("cells", i);
         Cell cell;
@@ -503,12 +574,25 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
             return fail(path, "duplicate cell (" + std::to_string(cell.x) + ", " +
                                   std::to_string(cell.z) + "), already given by " +
                                   indexPath("cells", it->second));
+        // The grid spans the bounding box: refuse the cell that makes it too wide or deep.
+        minX = i == 0 ? cell.x : std::min(minX, cell.x);
+        maxX = i == 0 ? cell.x : std::max(maxX, cell.x);
+        minZ = i == 0 ? cell.z : std::min(minZ, cell.z);
+        maxZ = i == 0 ? cell.z : std::max(maxZ, cell.z);
+        if (maxX - minX >= kMaxGridSide || maxZ - minZ >= kMaxGridSide)
+            return fail(path, "cell (" + std::to_string(cell.x) + ", " + std::to_string(cell.z) +
+                                  ") makes the level " + std::to_string(maxX - minX + 1) + " x " +
+                                  std::to_string(maxZ - minZ + 1) + " cells; at most " +
+                                  std::to_string(kMaxGridSide) + " along x and along z");
         level.cells.push_back(std::move(cell));
     }
 
     if (auto lights = root.find("lights"); lights != root.end()) {
         if (!lights->is_array())
             return expected("lights", "an array", *lights);
+        if (lights->size() > static_cast<std::size_t>(kMaxLights))
+            return fail("lights", std::to_string(lights->size()) + " lights; at most " +
+                                      std::to_string(kMaxLights) + " are allowed");
         for (std::size_t i = 0; i < lights->size(); ++i) {
             Light light;
             if (!readLight((*lights)[i], indexPath("lights", i), light))
@@ -520,6 +604,9 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
     if (auto objects = root.find("objects"); objects != root.end()) {
         if (!objects->is_array())
             return expected("objects", "an array", *objects);
+        if (objects->size() > static_cast<std::size_t>(kMaxObjects))
+            return fail("objects", std::to_string(objects->size()) + " objects; at most " +
+                                       std::to_string(kMaxObjects) + " are allowed");
         for (std::size_t i = 0; i < objects->size(); ++i) {
             Object object;
             if (!readObject((*objects)[i], indexPath("objects", i), object))
@@ -529,9 +616,13 @@ bool LevelReader::readLevel(const Json& root, Level& level) {
     }
 
     if (auto settings = root.find("settings"); settings != root.end()) {
-        if (!expectObject(*settings, "settings"))
+        if (!readSettings(*settings, level))
             return false;
-        level.settings = *settings;
+    } else if (Status s = checkLevelResolution(level, kDefaultResolution, m_source,
+                                               "cells (at the default resolution)");
+               !s) {
+        m_error.message = s.error();
+        return false;
     }
 
     const Json unknown = unknownKeys(root, {"format", "version", "name", "cell_size", "materials",
@@ -640,9 +731,62 @@ Json objectToJson(const Object& object) {
     return j;
 }
 
+/// Refuse JSON nested deeper than kMaxJsonDepth before parsing it: copying and printing a
+/// value recurse once per level, so a deep file would overflow the stack.
+Status checkJsonDepth(const std::string& text, const std::string& source) {
+    int depth = 0;
+    bool inString = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (inString) {
+            if (escaped)
+                escaped = false;
+            else if (c == '\\')
+                escaped = true;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth)
+                return Error{source + ": JSON nested deeper than " +
+                             std::to_string(kMaxJsonDepth) + " levels at byte " +
+                             std::to_string(i)};
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return {};
+}
+
 } // namespace
 
+std::int64_t levelVertexCount(const Level& level, int resolution) {
+    const std::int64_t perFace = static_cast<std::int64_t>(resolution + 1) * (resolution + 1);
+    std::int64_t vertices = 0;
+    for (const Cell& cell : level.cells)
+        vertices += perFace * (2 + 4 - openSidesAtRotation0(cell.module).count());
+    return vertices;
+}
+
+Status checkLevelResolution(const Level& level, int resolution, const std::string& source,
+                            const std::string& field) {
+    const std::string where = source + ": " + field + ": ";
+    if (resolution < 1 || resolution > kMaxResolution)
+        return Error{where + "resolution " + std::to_string(resolution) +
+                     " is out of range [1, " + std::to_string(kMaxResolution) + "]"};
+    const std::int64_t vertices = levelVertexCount(level, resolution);
+    if (vertices > kMaxLevelVertices)
+        return Error{where + std::to_string(level.cells.size()) + " cells at resolution " +
+                     std::to_string(resolution) + " make " + std::to_string(vertices) +
+                     " lighting vertices; at most " + std::to_string(kMaxLevelVertices) +
+                     " are allowed (use a lower resolution or fewer cells)"};
+    return {};
+}
+
 Result<Level> parseLevel(const std::string& text, const std::string& source) {
+    if (Status s = checkJsonDepth(text, source); !s)
+        return Error{s.error()};
     // Parse without exceptions; on failure a second pass finds where the error is.
     Json root = Json::parse(text, nullptr, /*allow_exceptions=*/false);
     if (root.is_discarded())
@@ -656,6 +800,11 @@ Result<Level> parseLevel(const std::string& text, const std::string& source) {
 }
 
 Result<Level> loadLevel(const std::string& path) {
+    std::error_code ec;
+    if (const auto bytes = std::filesystem::file_size(path, ec);
+        !ec && bytes > static_cast<std::uintmax_t>(kMaxLevelFileBytes))
+        return Error{path + ": file of " + std::to_string(bytes) + " bytes; level files are at most " +
+                     std::to_string(kMaxLevelFileBytes) + " bytes"};
     Result<std::string> text = readFile(path);
     if (!text)
         return Error{text.error()};

@@ -93,6 +93,8 @@ private:
     bool take(void* out, std::size_t n) {
         if (!m_ok || n > remaining())
             return false;
+        if (n == 0)
+            return true; // an empty matrix has no storage: memcpy(nullptr, ..., 0) is UB
         std::memcpy(out, m_bytes.data() + m_pos, n);
         m_pos += n;
         return true;

@@ -211,6 +211,11 @@ Result<InterfaceOperators> readInterfaceFile(const std::string& path, std::uint6
     ops.settings.directions = r.get<std::int32_t>();
     ops.settings.basis = r.get<std::int32_t>();
     ops.settings.raysPerBin = r.get<std::int32_t>();
+    // Sizes from the file are checked before anything multiplies them (binCount overflows).
+    const auto inRange = [](int v, int hi) { return v >= 1 && v <= hi; };
+    if (!r.ok() || !inRange(ops.settings.positions, 16) || !inRange(ops.settings.directions, 16) ||
+        !inRange(ops.settings.basis, 4096) || !inRange(ops.settings.raysPerBin, 64))
+        return Error{path + ": cache payload has out-of-range interface settings"};
     ops.fieldBasis = r.matrix();
     ops.fieldSingularValues = r.vector();
     const Eigen::Index f = ops.fieldBasis.cols();
