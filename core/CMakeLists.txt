@@ -1,6 +1,7 @@
 add_library(mrt_core STATIC
   src/util/AtomicFile.cpp
   src/util/ParallelFor.cpp
+  src/util/Text.cpp
   src/geometry/ModuleType.cpp
   src/geometry/ModuleMesh.cpp
   src/geometry/LevelGrid.cpp

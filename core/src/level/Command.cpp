@@ -1,4 +1,5 @@
 #include "mrt/level/Command.h"
+#include "mrt/util/Text.h"
 
 #include "mrt/level/AutoTile.h"
 #include "mrt/level/LevelEdit.h"
@@ -11,34 +12,6 @@ namespace {
 
 /// The same bound on cell coordinates as level files have.
 constexpr int kMaxEditCoordinate = 100000;
-
-/// "95" for whole numbers, else the shortest text that reads back exactly.
-std::string number(double v) {
-    if (std::isfinite(v) && v == std::trunc(v) && std::abs(v) < 1e15)
-        return std::to_string(static_cast<long long>(v));
-    return Json(v).dump();
-}
-
-std::string vecText(const Vec3& v) {
-    // Appends, not a chain of +: GCC 12 warns falsely (-Wrestrict) on "(" + std::string.
-    std::string out = "(";
-    out += number(v.x);
-    out += ", ";
-    out += number(v.y);
-    out += ", ";
-    out += number(v.z);
-    out += ")";
-    return out;
-}
-
-std::string cellText(int x, int z) {
-    std::string out = "(";
-    out += std::to_string(x);
-    out += ", ";
-    out += std::to_string(z);
-    out += ")";
-    return out;
-}
 
 bool finite(const Vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -67,14 +40,14 @@ Status checkIndex(int index, std::size_t size, const char* what) {
 
 Status checkPosition(const Vec3& p) {
     if (!finite(p))
-        return Error{"position " + vecText(p) + " is not finite"};
+        return Error{"position " + exactText(p) + " is not finite"};
     return {};
 }
 
 Status checkAlbedo(const Vec3& a) {
     for (int i = 0; i < 3; ++i)
         if (!std::isfinite(a[i]) || a[i] < 0 || a[i] >= 1)
-            return Error{"albedo " + vecText(a) +
+            return Error{"albedo " + exactText(a) +
                          " must have each channel in [0, 1) (1 would break energy conservation)"};
     return {};
 }
@@ -85,24 +58,24 @@ Result<Light> checkedLight(Light light) {
         return Error{s.error()};
     for (int i = 0; i < 3; ++i)
         if (!std::isfinite(light.intensity[i]) || light.intensity[i] < 0)
-            return Error{"intensity " + vecText(light.intensity) +
+            return Error{"intensity " + exactText(light.intensity) +
                          " must be finite and not negative"};
     if (light.type != LightType::Spot)
         return light;
     const Vec3 d = light.direction;
     const double largest = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     if (!finite(d) || largest == 0)
-        return Error{"spot direction " + vecText(d) + " must be finite and not zero"};
+        return Error{"spot direction " + exactText(d) + " must be finite and not zero"};
     if (std::abs(length(d) - 1.0) > 1e-12)
         light.direction = normalize(d / largest);
     if (!std::isfinite(light.innerAngle) || light.innerAngle < 0)
-        return Error{"inner_angle " + number(light.innerAngle) + " must not be negative"};
+        return Error{"inner_angle " + exactText(light.innerAngle) + " must not be negative"};
     if (!std::isfinite(light.outerAngle) || light.outerAngle <= 0 || light.outerAngle >= 90)
-        return Error{"outer_angle " + number(light.outerAngle) +
+        return Error{"outer_angle " + exactText(light.outerAngle) +
                      " must be above 0 and below 90 degrees"};
     if (light.innerAngle > light.outerAngle)
-        return Error{"inner_angle " + number(light.innerAngle) + " is larger than outer_angle " +
-                     number(light.outerAngle)};
+        return Error{"inner_angle " + exactText(light.innerAngle) + " is larger than outer_angle " +
+                     exactText(light.outerAngle)};
     return light;
 }
 
@@ -110,7 +83,7 @@ Status checkObject(const Object& object) {
     if (Status s = checkPosition(object.position); !s)
         return s;
     if (!std::isfinite(object.radius) || object.radius <= 0)
-        return Error{"radius " + number(object.radius) + " must be above 0"};
+        return Error{"radius " + exactText(object.radius) + " must be above 0"};
     return {};
 }
 

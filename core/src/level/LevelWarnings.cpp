@@ -1,4 +1,5 @@
 #include "mrt/level/LevelWarnings.h"
+#include "mrt/util/Text.h"
 
 #include "mrt/geometry/LevelGrid.h"
 
@@ -6,34 +7,6 @@
 
 namespace mrt {
 namespace {
-
-std::string cellText(int x, int z) {
-    // Appends, not a chain of +: GCC 12 warns falsely (-Wrestrict) on "(" + std::string.
-    std::string out = "(";
-    out += std::to_string(x);
-    out += ", ";
-    out += std::to_string(z);
-    out += ")";
-    return out;
-}
-
-/// "9" for whole numbers, else the shortest text that reads back exactly.
-std::string number(double v) {
-    if (std::isfinite(v) && v == std::trunc(v) && std::abs(v) < 1e15)
-        return std::to_string(static_cast<long long>(v));
-    return Json(v).dump();
-}
-
-std::string pointText(const Vec3& p) {
-    std::string out = "(";
-    out += number(p.x);
-    out += ", ";
-    out += number(p.y);
-    out += ", ";
-    out += number(p.z);
-    out += ")";
-    return out;
-}
 
 /// Grid coordinate of the cell containing world coordinate `v` (a point on a boundary
 /// belongs to the cell above it).
@@ -91,7 +64,7 @@ std::vector<LevelWarning> levelWarnings(const Level& level) {
         const Vec3& p = level.lights[i].position;
         const int x = cellCoordinate(p.x, s), z = cellCoordinate(p.z, s);
         const int c = grid.cellAt(x, z);
-        const std::string name = "light " + std::to_string(i) + " at " + pointText(p);
+        const std::string name = "light " + std::to_string(i) + " at " + exactText(p);
         LevelWarning w;
         w.index = static_cast<int>(i);
         w.cellX = x;
@@ -120,7 +93,7 @@ std::vector<LevelWarning> levelWarnings(const Level& level) {
             const std::string where = wall ? std::string("the ") + sideName(*wall) + " wall"
                                            : (p.y < margin ? "the floor" : "the ceiling");
             w.message = name + " is inside " + where + " of cell " + cellText(x, z) +
-                        " (closer than " + number(margin) + " m)";
+                        " (closer than " + exactText(margin) + " m)";
             out.push_back(std::move(w));
         }
     }
@@ -135,7 +108,7 @@ std::vector<LevelWarning> levelWarnings(const Level& level) {
         w.index = static_cast<int>(i);
         w.cellX = x;
         w.cellZ = z;
-        w.message = "object " + std::to_string(i) + " at " + pointText(p) +
+        w.message = "object " + std::to_string(i) + " at " + exactText(p) +
                     " is outside the level: no probe lights it";
         out.push_back(std::move(w));
     }

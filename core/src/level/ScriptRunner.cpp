@@ -1,4 +1,5 @@
 #include "mrt/level/ScriptRunner.h"
+#include "mrt/util/Text.h"
 
 #include "mrt/level/LevelFiles.h"
 #include "mrt/level/LevelIO.h"
@@ -31,15 +32,6 @@ std::string vecText(const Vec3& v) {
     out += num(v.y);
     out += ", ";
     out += num(v.z);
-    out += ")";
-    return out;
-}
-
-std::string cellText(int x, int z) {
-    std::string out = "(";
-    out += std::to_string(x);
-    out += ", ";
-    out += std::to_string(z);
     out += ")";
     return out;
 }

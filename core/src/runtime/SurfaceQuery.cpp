@@ -1,4 +1,5 @@
 #include "mrt/runtime/SurfaceQuery.h"
+#include "mrt/util/Text.h"
 
 #include "mrt/util/Check.h"
 
@@ -8,25 +9,6 @@
 
 namespace mrt {
 namespace {
-
-/// "2" for whole numbers, else the shortest text that reads back exactly.
-std::string number(double v) {
-    if (std::isfinite(v) && v == std::trunc(v) && std::abs(v) < 1e15)
-        return std::to_string(static_cast<long long>(v));
-    return Json(v).dump();
-}
-
-std::string vecText(const Vec3& v) {
-    // Appends, not a chain of +: GCC 12 warns falsely (-Wrestrict) on "(" + std::string.
-    std::string out = "(";
-    out += number(v.x);
-    out += ", ";
-    out += number(v.y);
-    out += ", ";
-    out += number(v.z);
-    out += ")";
-    return out;
-}
 
 /// The inverse of a placement's rotation, about the cell centre, for a point relative to the
 /// cell's corner: module frame from world frame.
@@ -42,7 +24,7 @@ Result<SurfacePoint> locateSurfacePoint(const LevelMesh& mesh, const Vec3& point
     const double tol = kSurfaceQueryTolerance * s;
     const Vec3 n = normalize(normal);
     if (length(normal) == 0 || !std::isfinite(length(normal)))
-        return Error{"normal " + vecText(normal) + " has no direction"};
+        return Error{"normal " + exactText(normal) + " has no direction"};
 
     // The cells whose box the point is in or next to (up to four on a corner).
     std::vector<int> candidates;
@@ -55,7 +37,7 @@ Result<SurfacePoint> locateSurfacePoint(const LevelMesh& mesh, const Vec3& point
         }
     std::sort(candidates.begin(), candidates.end());
     if (candidates.empty() || point.y < -tol || point.y > s + tol)
-        return Error{"point " + vecText(point) + " is outside every cell"};
+        return Error{"point " + exactText(point) + " is outside every cell"};
 
     const int res = mesh.resolution();
     const double h = s / res;
@@ -101,9 +83,9 @@ Result<SurfacePoint> locateSurfacePoint(const LevelMesh& mesh, const Vec3& point
             return at;
         }
     }
-    std::string message = "no surface facing " + vecText(n) + " at " + vecText(point);
+    std::string message = "no surface facing " + exactText(n) + " at " + exactText(point);
     if (std::isfinite(nearest))
-        message += " (the nearest surface facing that way is " + number(nearest) + " m away)";
+        message += " (the nearest surface facing that way is " + exactText(nearest) + " m away)";
     else
         message += " (no surface of the cells there faces that way)";
     return Error{message};

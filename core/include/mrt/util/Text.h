@@ -1,0 +1,17 @@
+#pragma once
+
+#include "mrt/util/Vec3.h"
+
+#include <string>
+
+namespace mrt {
+
+/// "95" for whole numbers, else the shortest text that reads back exactly (for messages that
+/// quote what a file or command said).
+std::string exactText(double v);
+/// "(x, y, z)" with exactText numbers.
+std::string exactText(const Vec3& v);
+/// "(x, z)": a grid cell in messages.
+std::string cellText(int x, int z);
+
+} // namespace mrt
