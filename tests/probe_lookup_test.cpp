@@ -12,27 +12,12 @@
 #include <unistd.h>
 
 using namespace mrt;
-namespace fs = std::filesystem;
 
 namespace {
 
 constexpr int kResolution = 4;
 
-ModuleCache& sharedCache() {
-    static const std::string dir =
-        (fs::temp_directory_path() / ("mrt-probe-lookup-test-" + std::to_string(getpid())))
-            .string();
-    static ModuleCache cache = [] {
-        fs::remove_all(dir);
-        PrecomputeSettings s;
-        s.resolution = kResolution;
-        return ModuleCache(dir, s);
-    }();
-    static const struct Cleanup {
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
-    return cache;
-}
+ModuleCache& sharedCache() { return test::sharedCache(kResolution); }
 
 /// A level lit by MRT (default settings) with its probes.
 struct Lit {

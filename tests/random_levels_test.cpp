@@ -25,7 +25,6 @@
 #include <unistd.h>
 
 using namespace mrt;
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -51,21 +50,7 @@ constexpr double kEnergySlack = 0.02;
 constexpr double kReferenceRmseBound = 0.5;
 constexpr double kReferenceBiasBound = 0.25;
 
-ModuleCache& sharedCache() {
-    static const std::string dir =
-        (fs::temp_directory_path() / ("mrt-random-levels-test-" + std::to_string(getpid())))
-            .string();
-    static ModuleCache cache = [] {
-        fs::remove_all(dir);
-        PrecomputeSettings s;
-        s.resolution = kResolution;
-        return ModuleCache(dir, s);
-    }();
-    static const struct Cleanup {
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
-    return cache;
-}
+ModuleCache& sharedCache() { return test::sharedCache(kResolution); }
 
 /// A few material sets, so the random levels share precomputed variants.
 Materials palette(int i) {
