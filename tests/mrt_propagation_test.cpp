@@ -71,14 +71,16 @@ TEST(MrtPropagation, ClosedRoomOfTwoDeadEndsMatchesTheReference) {
 }
 
 TEST(MrtPropagation, CorridorErrorFallsWithDepth) {
-    // Light from the first cell reaches the far end only by crossing empty cells: each depth
-    // lets it cross one more.
+    // Light from the first cell reaches the far end only by crossing empty cells. Without
+    // carry each depth lets it cross one more, and the error falls with depth.
     const Level level = corridor(6);
     const test::Solved ref = test::solveLevel(level, kResolution, 1e-10);
     double previous = 1e9;
-    std::printf("corridor of 6, rel_rmse / mean_bias by depth:");
+    std::printf("corridor of 6, no carry, rel_rmse / mean_bias by depth:");
     for (int depth = 0; depth <= 4; ++depth) {
-        const LightingError e = mrtError(level, ref, atDepth(depth));
+        MrtSettings s = atDepth(depth);
+        s.carry = false;
+        const LightingError e = mrtError(level, ref, s);
         std::printf("  %d: %.4f / %+.4f", depth, e.relRmse, e.meanBias);
         if (depth <= 3) {
             EXPECT_LT(e.relRmse, previous) << "depth " << depth;
@@ -90,6 +92,31 @@ TEST(MrtPropagation, CorridorErrorFallsWithDepth) {
         }
     }
     std::printf("\n");
+}
+
+TEST(MrtPropagation, CarryMakesEveryDepthReachTheFarEnd) {
+    // With carry (the default), light that is still travelling when a link ends goes on in
+    // the next iteration: every depth from 1 up converges to the same answer (to the bounce
+    // tolerance), as good as the deepest truncated one, with no energy lost.
+    const Level level = corridor(6);
+    const test::Solved ref = test::solveLevel(level, kResolution, 1e-10);
+    MrtSettings truncated = atDepth(4);
+    truncated.carry = false;
+    const LightingError deepest = mrtError(level, ref, truncated);
+    std::printf("corridor of 6, carry, rel_rmse / mean_bias by depth:");
+    std::vector<LightingError> errors;
+    for (int depth = 1; depth <= 4; ++depth) {
+        MrtSettings s = atDepth(depth);
+        s.tolerance = 1e-5;
+        errors.push_back(mrtError(level, ref, s));
+        std::printf("  %d: %.5f / %+.5f", depth, errors.back().relRmse, errors.back().meanBias);
+    }
+    std::printf("  (truncated at 4: %.5f)\n", deepest.relRmse);
+    for (const LightingError& e : errors) {
+        EXPECT_NEAR(e.relRmse, errors.back().relRmse, 1e-3);
+        EXPECT_LE(e.relRmse, deepest.relRmse + 1e-3);
+        EXPECT_LT(std::abs(e.meanBias), 0.01);
+    }
 }
 
 TEST(MrtPropagation, SmallMazeAtDefaultDepth) {

@@ -410,6 +410,8 @@ void EditorApp::pollRelight(bool force) {
     const bool settingsChanged = settings.method != m_submittedSettings.method ||
                                  settings.k != m_submittedSettings.k ||
                                  settings.depth != m_submittedSettings.depth ||
+                                 settings.carry != m_submittedSettings.carry ||
+                                 settings.bounceTolerance != m_submittedSettings.bounceTolerance ||
                                  settings.basis != m_submittedSettings.basis ||
                                  settings.tolerance != m_submittedSettings.tolerance ||
                                  settings.resolution != m_submittedSettings.resolution;

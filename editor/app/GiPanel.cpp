@@ -37,8 +37,11 @@ void GiPanel::draw(EditorApp& app) {
     if (ImGui::SliderInt("k", &k, 1, 64))
         setSetting(app, "k", k);
     int depth = s.depth;
-    if (ImGui::SliderInt("depth", &depth, 0, 2))
+    if (ImGui::SliderInt("depth", &depth, 0, 4))
         setSetting(app, "depth", depth);
+    bool carry = s.carry;
+    if (ImGui::Checkbox("carry light past depth", &carry))
+        setSetting(app, "carry", carry);
     int basis = s.basis == "direct" ? 1 : (s.basis == "indirect" ? 2 : 0);
     if (ImGui::Combo("basis", &basis, "hybrid\0direct\0indirect\0"))
         setSetting(app, "basis", basis == 1 ? "direct" : (basis == 2 ? "indirect" : "hybrid"));

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "mrt/level/Level.h"
+#include "mrt/precompute/InterfaceField.h"
 #include "mrt/util/Result.h"
 
 #include <string>
@@ -19,9 +20,9 @@ struct CacheOptions {
     std::string dir;     ///< empty: $MRT_CACHE_DIR, else the per-user cache folder
     int kMax = 64;       ///< basis vectors precomputed per module
     int samples = 2520;  ///< light samples of the prior, summed over the five types
-    int fieldPositions = 4;  ///< interface light field: position bins per edge
-    int fieldDirections = 4; ///< interface light field: direction bins per edge
-    int fieldBasis = 16;     ///< interface light field: SVD basis size
+    int fieldPositions = InterfaceSettings{}.positions;   ///< field: position bins per edge
+    int fieldDirections = InterfaceSettings{}.directions; ///< field: direction bins per edge
+    int fieldBasis = InterfaceSettings{}.basis;           ///< field: SVD basis size
 };
 
 /// Options of `mrt solve`.
@@ -36,6 +37,7 @@ struct SolveOptions {
     int k = 16;
     std::string basis = "hybrid";
     int depth = 2;
+    bool noCarry = false; ///< MRT: cut free flight off at `depth` (CEDEC's truncation)
     double bounceTolerance = 1e-3; ///< MRT bounce loop: stop when the fields change less
     bool compare = false; ///< also run the reference and report the error
     CacheOptions cache;
@@ -77,6 +79,7 @@ struct RenderOptions {
     int resolution = 0;
     int k = 0;
     int depth = -1;
+    bool noCarry = false;
     std::string basis;
     double tolerance = 0;
 };

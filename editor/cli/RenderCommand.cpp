@@ -49,6 +49,8 @@ int runRender(const RenderOptions& options) {
         settings->k = options.k;
     if (options.depth >= 0)
         settings->depth = options.depth;
+    if (options.noCarry)
+        settings->carry = false;
     if (!options.basis.empty())
         settings->basis = options.basis;
     if (options.tolerance > 0)

@@ -157,6 +157,7 @@ int runSolve(const SolveOptions& options) {
         settings.basis = *basis;
         settings.k = options.k;
         settings.depth = options.depth;
+        settings.carry = !options.noCarry;
         settings.tolerance = options.bounceTolerance;
         const MrtSolver solver(level, mesh, cache, settings, [&](const std::string& line) {
             bar.finish();
@@ -201,6 +202,7 @@ int runSolve(const SolveOptions& options) {
         plan = {{"channels", single ? 1 : 3},
                 {"probes", !level.objects.empty()},
                 {"depth", options.depth},
+                {"carry", !options.noCarry},
                 {"bounce",
                  {{"iterations", result.iterations},
                   {"tolerance", options.bounceTolerance},
@@ -211,6 +213,7 @@ int runSolve(const SolveOptions& options) {
                    {"k", usedK},
                    {"k_requested", options.k},
                    {"depth", options.depth},
+                   {"carry", !options.noCarry},
                    {"iterations", iterations},
                    {"converged", bounceConverged},
                    {"bounce_tolerance", options.bounceTolerance},
@@ -284,9 +287,10 @@ int runSolve(const SolveOptions& options) {
         std::printf("geometry    %zu modules, %zu vertices (resolution %d), %zu lights\n",
                     level.cells.size(), mesh.vertices().size(), *resolution, level.lights.size());
         if (mrt)
-            std::printf("method      mrt: %s basis, k %d, depth %d, %d module variants, %d "
+            std::printf("method      mrt: %s basis, k %d, depth %d%s, %d module variants, %d "
                         "bounce iterations%s\n",
-                        options.basis.c_str(), usedK, options.depth, variantCount, iterations,
+                        options.basis.c_str(), usedK, options.depth,
+                        options.noCarry ? " (no carry)" : "", variantCount, iterations,
                         bounceConverged ? "" : " (NOT CONVERGED)");
         if (reference) {
             const auto& ch = reference->solution.channels;

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
                          "MRT propagation: 0 alone, 1 neighbours, 2 two cells away (3, 4 farther)")
         ->check(CLI::Range(0, 4))
         ->capture_default_str();
+    solveCmd->add_flag("--no-carry", solve.noCarry,
+                       "MRT: drop light still travelling after --depth cells (the default sends "
+                       "it on in the next bounce iteration)");
     solveCmd->add_option("--bounce-tolerance", solve.bounceTolerance,
                          "MRT: stop the bounce loop between modules at this relative change")
         ->check(CLI::Range(1e-12, 0.5))
@@ -110,7 +113,8 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"mrt", "reference"}));
     renderCmd->add_option("--resolution", render.resolution, "Quads per face edge")->check(CLI::Range(1, 64));
     renderCmd->add_option("--k", render.k, "MRT basis size per module")->check(CLI::Range(1, 1024));
-    renderCmd->add_option("--depth", render.depth, "MRT propagation depth")->check(CLI::Range(0, 2));
+    renderCmd->add_option("--depth", render.depth, "MRT propagation depth")->check(CLI::Range(0, 4));
+    renderCmd->add_flag("--no-carry", render.noCarry, "MRT: drop light still travelling after --depth cells");
     renderCmd->add_option("--basis", render.basis, "MRT basis")->check(CLI::IsMember({"hybrid", "direct", "indirect"}));
     renderCmd->add_option("--tolerance", render.tolerance, "Solver tolerance")->check(CLI::Range(1e-12, 0.5));
 #endif

@@ -410,9 +410,9 @@ Result<std::shared_ptr<const LightProbes>> lightLevelProbes(const Level& level,
                                                             const ProbeSettings& probes) {
     if (level.cells.empty())
         return Error{"the level has no cells"};
-    const auto basis = basisTypeFromName(settings.basis);
-    if (!basis)
-        return Error{"unknown basis \"" + settings.basis + "\""};
+    const Result<MrtSettings> mrt = mrtSettingsOf(settings);
+    if (!mrt)
+        return Error{mrt.error()};
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
     PrecomputeSettings precompute;
     precompute.resolution = resolution;
@@ -422,13 +422,8 @@ Result<std::shared_ptr<const LightProbes>> lightLevelProbes(const Level& level,
     const LevelMesh mesh(level, resolution);
     const RayScene scene(mesh);
     const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
-    MrtSettings mrt;
-    mrt.basis = *basis;
-    mrt.k = settings.k;
-    mrt.depth = settings.depth;
-    mrt.tolerance = settings.tolerance;
-    const MrtSolver solver(level, mesh, cache, mrt);
-    auto out = std::make_shared<LightProbes>(level, mesh, cache, mrt, probes);
+    const MrtSolver solver(level, mesh, cache, *mrt);
+    auto out = std::make_shared<LightProbes>(level, mesh, cache, *mrt, probes);
     out->update(solver.relight(direct), direct);
     return std::shared_ptr<const LightProbes>(std::move(out));
 }

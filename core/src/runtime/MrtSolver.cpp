@@ -109,6 +109,18 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
         }
+        // Carry: what entered through E and crosses untouched leaves through every other open
+        // side Y. Rotation keeps turns, so the local sides give the world turn.
+        if (settings.carry && settings.depth > 0 && S > 1) {
+            Eigen::MatrixXd carry = Eigen::MatrixXd::Zero(f * S, f * S);
+            for (int y = 0; y < S; ++y)
+                for (int e = 0; e < S; ++e)
+                    if (e != y)
+                        carry.block(y * f, e * f, f, f) =
+                            io.through[static_cast<int>(*turnBetween(
+                                static_cast<Side>(sides[e]), static_cast<Side>(sides[y])))];
+            group.carry = carry.cast<float>();
+        }
     }
 
     // Parallel work: each group's columns (cell x channel), per operator, in slices of about
@@ -178,6 +190,7 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             const int to = grid.cellAt(source.x + w.dx, source.z + w.dz);
             MRT_CHECK(to >= 0, "link to a missing cell (%d, %d)", source.x + w.dx, source.z + w.dz);
             Link link = makeLink(a, w.fromSide, to, w.toSide);
+            link.last = static_cast<int>(w.turns.size()) == settings.depth - 1;
             if (w.turns.empty()) {
                 m_neighbourLinks.push_back(link);
             } else {
@@ -239,11 +252,14 @@ MrtSolver::Work MrtSolver::work(int iterations) const {
         w.reconstruct += 2 * n * x * cols;
         if (exchange)
             w.propagate += iterations * (2 * fs * (k + fs) * cols + 2 * k * fs * cols);
+        const double carried = static_cast<double>(g.carry.size());
+        w.propagate += iterations * 2 * carried * cols;
         // Operators read once per use; vertex data: double in, float copy, float out, double out.
         const double ops = g.channelOps * (x * n + n * x + (exchange ? fs * (k + fs) + k * fs : 0));
-        w.operatorBytes += 4 * ops;
+        w.operatorBytes += 4 * (ops + carried);
         w.bytes += 4 * g.channelOps * (x * n + n * x) +
-                   (exchange ? iterations * 4 * g.channelOps * (fs * (k + fs) + k * fs) : 0);
+                   (exchange ? iterations * 4 * (g.channelOps * (fs * (k + fs) + k * fs) + carried)
+                             : 0);
         w.bytes += n * cols * (8 + 4 + 4 + 8);
     }
     for (const auto* links : {&m_neighbourLinks, &m_throughLinks})
@@ -299,7 +315,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // Per group: y0 = [w0; direct fields] and the state x = [w; incoming fields], each
     // (k + f S) x 3 m with channel-major column blocks (column c * m + j: cell j, channel c).
     auto start = std::chrono::steady_clock::now();
-    std::vector<Mat> y0(groups), x(groups), sent(groups), incoming(groups);
+    // `arrived`: what the last links of the previous iteration brought, still travelling.
+    std::vector<Mat> y0(groups), x(groups), sent(groups), incoming(groups), arrived(groups);
     for (int gi = 0; gi < groups; ++gi) {
         const Group& g = m_groups[gi];
         const int cols = 3 * static_cast<int>(g.cells.size());
@@ -309,6 +326,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         if (exchange) {
             sent[gi].resize(f * g.openCount, cols);
             incoming[gi].resize(f * g.openCount, cols);
+            if (g.carry.size() > 0)
+                arrived[gi].setZero(f * g.openCount, cols);
         }
     }
     // Gather direct light and project it onto the basis (and, between modules, onto the
@@ -350,22 +369,34 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
                 out.noalias() += g.channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
                 incoming[t.group].middleCols(t.begin, t.count).setZero();
+                if (g.carry.size() > 0) {
+                    auto carried = arrived[t.group].middleCols(t.begin, t.count);
+                    out.noalias() += g.carry * carried;
+                    carried.setZero();
+                }
             });
             // Carry the fields along the links; channels are independent columns.
             forRange(channels, [&](std::size_t cb, std::size_t ce) {
                 for (std::size_t c = cb; c < ce; ++c) {
+                    Eigen::VectorXf field(f);
+                    auto deliver = [&](const Link& l, const Eigen::VectorXf& v) {
+                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
+                        const int col = static_cast<int>(c) * mt + l.toCell;
+                        incoming[l.toGroup].col(col).segment(l.toSlot * f, f) += v;
+                        if (l.last && m_groups[l.toGroup].carry.size() > 0)
+                            arrived[l.toGroup].col(col).segment(l.toSlot * f, f) += v;
+                    };
                     for (const Link& l : m_neighbourLinks) {
                         const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
-                        incoming[l.toGroup].col(c * mt + l.toCell).segment(l.toSlot * f, f) +=
-                            sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
+                        field = sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
+                        deliver(l, field);
                     }
                     for (const Link& l : m_throughLinks) {
                         const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
-                        incoming[l.toGroup].col(c * mt + l.toCell).segment(l.toSlot * f, f).noalias() +=
+                        field.noalias() =
                             m_composed[l.through] *
                             sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
+                        deliver(l, field);
                     }
                 }
             });

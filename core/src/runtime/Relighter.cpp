@@ -57,6 +57,11 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
     base.resolution = *resolution;
     base.k = *k;
     base.depth = *depth;
+    if (json.contains("carry")) {
+        if (!json["carry"].is_boolean())
+            return Error{context + ".carry: expected true or false"};
+        base.carry = json["carry"].get<bool>();
+    }
     if (json.contains("basis")) {
         const Json& b = json["basis"];
         if (b != "hybrid" && b != "direct" && b != "indirect")
@@ -76,6 +81,19 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
         base.bounceTolerance = t.get<double>();
     }
     return base;
+}
+
+Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
+    const auto basis = basisTypeFromName(settings.basis);
+    if (!basis)
+        return Error{"unknown basis \"" + settings.basis + "\""};
+    MrtSettings mrt;
+    mrt.basis = *basis;
+    mrt.k = settings.k;
+    mrt.depth = settings.depth;
+    mrt.carry = settings.carry;
+    mrt.tolerance = settings.bounceTolerance;
+    return mrt;
 }
 
 namespace {
@@ -197,16 +215,16 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     State& state = *m_state;
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
     const std::string dir = settings.cacheDir.empty() ? defaultCacheDirectory() : settings.cacheDir;
-    auto basis = basisTypeFromName(settings.basis);
-    if (settings.method == RelightMethod::Mrt && !basis)
-        return Error{"unknown basis \"" + settings.basis + "\""};
+    const Result<MrtSettings> mrtSettings = mrtSettingsOf(settings);
+    if (settings.method == RelightMethod::Mrt && !mrtSettings)
+        return Error{mrtSettings.error()};
 
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
     char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %s %a %a %s",
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
-                  settings.basis.c_str(), settings.tolerance, settings.bounceTolerance,
+                  settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance, settings.bounceTolerance,
                   dir.c_str());
     const std::string fullKey = layout + lightsKey(level.lights) + settingsText;
     if (state.last && state.lastKey == fullKey) {
@@ -315,11 +333,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             state.solver.reset();
         }
         t = Clock::now();
-        MrtSettings mrt;
-        mrt.basis = *basis;
-        mrt.k = settings.k;
-        mrt.depth = settings.depth;
-        mrt.tolerance = settings.bounceTolerance;
+        const MrtSettings& mrt = *mrtSettings;
         const std::string solverKey = settingsText;
         const bool solverRebuilt = !state.solver || state.solverKey != solverKey;
         const int recomposedBefore = state.links.recomposed, reusedBefore = state.links.reused;

@@ -22,6 +22,11 @@ struct MrtSettings {
     /// 0: each module alone; 1: neighbours; 2: also two cells away, across one cell without
     /// touching it (CEDEC's choice); 3, 4: across two or three cells.
     int depth = 2;
+    /// Light still travelling when a link ends (it arrived `depth` cells away and would cross
+    /// that cell untouched) is sent on from there in the next bounce iteration, so free flight
+    /// is never cut off: depth then only trades links for iterations. Off: the truncation of
+    /// CEDEC's runtime, where such light is lost (maze16 at depth 2: 5 % darker).
+    bool carry = true;
     /// Stop the bounce loop when the fields change less than this (relative). 1e-3 costs 7
     /// iterations on the default maze and changes its error against the reference by 0.3 %
     /// of itself compared with 1e-4 (10 iterations).
@@ -129,6 +134,9 @@ private:
         int openCount = 0;
         std::vector<int> cells;
         std::array<Channel, 3> channels;
+        /// Pthrough between every two open sides, f S x f S (block (Y, E): light that entered
+        /// through E leaves through Y untouched); empty without carry or with one open side.
+        Eigen::MatrixXf carry;
         int channelOps = 3; ///< 1 for grey: one product covers all 3 m columns
     };
     /// Light leaving one cell's side arrives at another's: offsets of the f floats in the
@@ -138,6 +146,7 @@ private:
         int fromCell = 0, toCell = 0;     ///< index within the group
         int fromSlot = 0, toSlot = 0;     ///< open-side index
         int through = -1;                 ///< composed through operator, -1 for neighbours
+        bool last = false;                ///< ends `depth` cells away: carried on from there
     };
 
     /// A slice of one group's columns that one operator covers: the unit of parallel work.

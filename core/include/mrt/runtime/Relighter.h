@@ -2,6 +2,7 @@
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/level/Level.h"
+#include "mrt/runtime/MrtSolver.h"
 #include "mrt/util/Result.h"
 
 #include <memory>
@@ -23,19 +24,23 @@ struct RelightSettings {
     RelightMethod method = RelightMethod::Mrt;
     int resolution = 0;           ///< quads per face edge; 0: kDefaultResolution
     int k = 16;                   ///< basis size per module (MRT)
-    int depth = 2;                ///< propagation depth between modules, 0..2 (MRT)
+    int depth = 2;                ///< propagation depth between modules, 0..4 (MRT)
+    bool carry = true;            ///< MRT: send light on past `depth` (MrtSettings::carry)
     std::string basis = "hybrid"; ///< "hybrid", "direct" or "indirect" (MRT)
     double tolerance = 1e-4;      ///< relative tolerance of the reference solve
     double bounceTolerance = 1e-3; ///< MRT: stop the bounce loop at this relative change
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
-/// Overlay the keys of `json` ("method", "resolution", "k", "depth", "basis", "tolerance",
-/// "bounce_tolerance")
+/// Overlay the keys of `json` ("method", "resolution", "k", "depth", "carry", "basis",
+/// "tolerance", "bounce_tolerance")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
                                                 RelightSettings base = {});
+
+/// The modular solver's settings of a relight; an error for an unknown basis name.
+Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings);
 
 /// Vertex lighting of a level: what the renderer, scripts and probes read.
 struct LevelLighting {
