@@ -238,8 +238,9 @@ TEST(StabilityNumerics, HighAlbedoClosedRoomReferenceStaysAccurate) {
 
 // At rho = 0.99 the bounce loop between the two dead ends contracts by ~0.95 per iteration
 // (HighAlbedoBounceLoopContractionIsMeasured): it needs ~80 of the default 100 iterations, and
-// the stopping test (change <= tolerance * norm) leaves an error of about 20 x the tolerance.
-// With the runtime of 2026-12-13 09:22 it converges; MRT is ~4 % short of rho / (1 - rho).
+// the stopping test (change <= tolerance * norm) leaves an error of about 20 x the tolerance,
+// 2 %. Measured: 1.6 % short of rho / (1 - rho) (4 % before the field basis held the uniform
+// field).
 TEST(StabilityNumerics, HighAlbedoClosedRoomMrtBounceSeriesConverges) {
     const Level level = test::closedRoom(0.99);
     const test::Solved ref = test::solveLevel(level, kResolution, 1e-10);
@@ -252,8 +253,8 @@ TEST(StabilityNumerics, HighAlbedoClosedRoomMrtBounceSeriesConverges) {
                     depth, lit.result.iterations, lit.result.converged ? 1 : 0,
                     p.indirect / p.direct, e.relRmse, e.meanBias);
         EXPECT_TRUE(lit.result.converged) << "depth " << depth;
-        EXPECT_NEAR(p.indirect / p.direct, 99.0, 0.05 * 99.0) << "depth " << depth;
-        EXPECT_LT(std::abs(e.meanBias), 0.05) << "depth " << depth;
+        EXPECT_NEAR(p.indirect / p.direct, 99.0, 0.03 * 99.0) << "depth " << depth;
+        EXPECT_LT(std::abs(e.meanBias), 0.03) << "depth " << depth;
     }
 }
 
@@ -329,12 +330,12 @@ TEST(StabilityNumerics, HighAlbedoRingStaysFiniteAndBelowTheEnergyBound) {
         }
 }
 
-// Fails today (reported to the lead): at rho = 0.99 MRT in the ring converges (with enough
-// iterations) to a fixed point that has lost 60 % of the indirect light at depth 2 (8 % at
-// depth 4): light that would cross more empty cells than the depth allows is dropped, and the
-// interface fields lose a little at every crossing; at rho = 0.99 light makes hundreds of
-// crossings, so the small losses compound. Enable when fixed.
-TEST(StabilityNumerics, DISABLED_NearWhiteRingKeepsItsEnergy) {
+// At rho = 0.99 light makes hundreds of interface crossings, so any loss per crossing
+// compounds. Two losses made this ring 60 % too dark at depth 2 (8 % at depth 4): light still
+// travelling after `depth` cells was dropped (now carried on), and projecting a field on the
+// interface basis lost ~0.1 % of its flux (the basis now holds the uniform field, so every
+// projection keeps the flux). Measured after both: 0.06 % too bright, 420 iterations.
+TEST(StabilityNumerics, NearWhiteRingKeepsItsEnergy) {
     for (int depth : {2, 4}) {
         const RingRun run = ringRun(0.99, depth);
         EXPECT_NEAR(run.referenceRatio, 99.0, 0.02 * 99.0);

@@ -329,12 +329,24 @@ InterfaceOperators computeInterfaceOperators(int resolution, double cellSize,
             }
         }
     }
-    // Eigenvectors of the Gram matrix are the left singular vectors of the samples.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(gram);
+    // The first basis vector is the uniform field: bins have equal etendue, so a field's flux
+    // is its sum, and with the constant in the span every projection keeps the flux exactly.
+    // Without it each interface crossing lost ~0.1 % of the light, which a closed room of
+    // albedo 0.99 (100 bounces) turned into 6 % too dark. The other vectors are the leading
+    // eigenvectors of the Gram matrix with the constant projected out (left singular vectors
+    // of the samples' non-uniform parts).
     const int f = std::min(settings.basis, bins);
-    ops.fieldBasis = eigen.eigenvectors().rightCols(f).rowwise().reverse();
-    ops.fieldSingularValues =
-        eigen.eigenvalues().tail(f).reverse().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::VectorXd uniform = Eigen::VectorXd::Constant(bins, 1.0 / std::sqrt(bins));
+    const Eigen::MatrixXd deflate =
+        Eigen::MatrixXd::Identity(bins, bins) - uniform * uniform.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(deflate * gram * deflate);
+    ops.fieldBasis.resize(bins, f);
+    ops.fieldBasis.col(0) = uniform;
+    ops.fieldBasis.rightCols(f - 1) = eigen.eigenvectors().rightCols(f - 1).rowwise().reverse();
+    ops.fieldSingularValues.resize(f);
+    ops.fieldSingularValues(0) = std::sqrt(std::max(0.0, uniform.dot(gram * uniform)));
+    ops.fieldSingularValues.tail(f - 1) =
+        eigen.eigenvalues().tail(f - 1).reverse().cwiseMax(0.0).cwiseSqrt();
 
     for (ModuleType type : kAllModuleTypes)
         for (Side side : kAllSides) {

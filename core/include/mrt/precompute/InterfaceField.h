@@ -12,10 +12,16 @@ namespace mrt {
 /// Resolution of the light field on an interface (an open side, a square of the cell's size).
 struct InterfaceSettings {
     int positions = 4;   ///< position bins per edge of the square (positions^2 in all)
-    int directions = 4;  ///< direction bins per edge of the projected-hemisphere square
-    int basis = 16;      ///< SVD basis vectors of the field (its compressed size; 16 is as
-                         ///< accurate as 32 or 64 on the sample mazes, at a quarter of the cost)
-    int raysPerBin = 4;  ///< jittered rays per bin and per dimension (raysPerBin^4 in all)
+    /// Direction bins per edge of the projected-hemisphere square. Light runs along corridors
+    /// at grazing angles, so direction matters more than position: on maze16 (depth 2, k 16,
+    /// rays 6) 4 directions give rel_rmse 0.072, 6 give 0.060 at 2.5x the precompute time.
+    int directions = 6;
+    int basis = 16;      ///< SVD basis vectors of the field (its compressed size; 24 lowers
+                         ///< maze16's error from 0.060 to 0.058 at twice the propagation cost)
+    /// Jittered rays per bin and per dimension (raysPerBin^4 in all). Pin deposits each ray's
+    /// flux on one patch, so too few rays show as per-vertex noise in the light a module
+    /// receives: on maze16, 4 rays give 0.068, 6 give 0.060, 8 give 0.0595 (directions 6).
+    int raysPerBin = 6;
 
     int binCount() const { return positions * positions * directions * directions; }
 };

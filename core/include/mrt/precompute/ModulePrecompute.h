@@ -13,7 +13,7 @@ namespace mrt {
 /// Version of the transport code that produces cached data. Bump it whenever the
 /// discretization, form factors, prior or basis construction change, so old caches are
 /// recomputed instead of silently used.
-inline constexpr std::uint32_t kTransportVersion = 2;
+inline constexpr std::uint32_t kTransportVersion = 3;
 
 /// Everything a precompute depends on besides the module variant.
 struct PrecomputeSettings {
