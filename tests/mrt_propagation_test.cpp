@@ -3,6 +3,7 @@
 // rotation only permutes, the same input gives the same output).
 #include "TestLevels.h"
 
+#include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
@@ -125,8 +126,50 @@ TEST(MrtPropagation, SmallMazeAtDefaultDepth) {
     const LightingError e = mrtError(level, ref, atDepth(2));
     std::printf("small maze depth 2: rel_rmse %.4f, rel_max %.4f, mean_bias %+.4f\n", e.relRmse,
                 e.relMax, e.meanBias);
-    EXPECT_LT(e.relRmse, 0.10);
-    EXPECT_LT(std::abs(e.meanBias), 0.06);
+    // Measured 0.019 and -0.001 (carry on, 6 direction bins); the bounds leave room for the
+    // sampling of the precompute, not for a regression back to 0.04 without carry.
+    EXPECT_LT(e.relRmse, 0.03);
+    EXPECT_LT(std::abs(e.meanBias), 0.01);
+}
+
+TEST(MrtPropagation, ClosedRoomAndRingKeepTheEnergyBalance) {
+    // In a closed enclosure of uniform albedo every watt of direct light comes back as
+    // rho / (1 - rho) watts of indirect light. The 2x2 ring of corners is the closed loop
+    // (levels/ring.json); measured within 0.03 % for both (1e-3 bounce tolerance).
+    Level ring = test::uniformLevel({test::cell(0, 0, ModuleType::Corner, 90),
+                                     test::cell(1, 0, ModuleType::Corner, 180),
+                                     test::cell(1, 1, ModuleType::Corner, 270),
+                                     test::cell(0, 1, ModuleType::Corner, 0)},
+                                    0.6);
+    ring.lights.push_back(test::pointLight({1.7, 2.6, 1.6}, {20, 20, 20}));
+    for (const Level& level : {test::closedRoom(0.6), ring}) {
+        const LevelMesh mesh(level, kResolution);
+        RayScene scene(mesh);
+        const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
+        const MrtResult r = MrtSolver(level, mesh, sharedCache(), atDepth(2)).relight(direct);
+        double pd = 0, pi = 0;
+        for (std::size_t i = 0; i < direct.size(); ++i) {
+            pd += mesh.vertices()[i].area * mean(direct[i]);
+            pi += mesh.vertices()[i].area * mean(r.indirect[i]);
+        }
+        std::printf("%zu cells: indirect / direct %.5f (exact %.5f)\n", level.cells.size(),
+                    pi / pd, 0.6 / 0.4);
+        EXPECT_NEAR(pi / pd, 0.6 / 0.4, 0.01 * 0.6 / 0.4) << level.cells.size() << " cells";
+    }
+}
+
+TEST(MrtPropagation, SampleLevelsAtDefaultSettings) {
+    // The shipped levels small enough for a unit test (the 8x8 to 32x32 mazes are measured by
+    // `mrt bench`), at resolution 4: MRT against the reference. Measured 0.014 to 0.036.
+    for (const char* name : {"default", "closed_room", "ring", "teaser", "cedec_scale"}) {
+        Result<Level> level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name + ".json");
+        ASSERT_TRUE(level) << level.error();
+        const test::Solved ref = test::solveLevel(*level, kResolution, 1e-6);
+        const LightingError e = mrtError(*level, ref, MrtSettings{});
+        std::printf("%s: rel_rmse %.4f, mean_bias %+.4f\n", name, e.relRmse, e.meanBias);
+        EXPECT_LT(e.relRmse, 0.06) << name;
+        EXPECT_LT(std::abs(e.meanBias), 0.02) << name;
+    }
 }
 
 TEST(MrtPropagation, SealedRoomsStayExactlyDark) {
@@ -142,8 +185,44 @@ TEST(MrtPropagation, SealedRoomsStayExactlyDark) {
     const MrtResult r = solver.relight(direct);
     EXPECT_GT(cellIndirect(mesh, r.indirect, 1), 0.0);
     for (int cell : {2, 3})
-        for (int i = 0; i < mesh.cellVertexCount(cell); ++i)
+        for (int i = 0; i < mesh.cellVertexCount(cell); ++i) {
+            EXPECT_EQ(direct[mesh.cellFirstVertex(cell) + i], Vec3{}) << "cell " << cell;
             EXPECT_EQ(r.indirect[mesh.cellFirstVertex(cell) + i], Vec3{}) << "cell " << cell;
+        }
+}
+
+TEST(MrtPropagation, SuperpositionHoldsWithPropagation) {
+    // MRT is linear in the direct light, bounce loop and carry included: the two lights of
+    // the small maze relit together give the sum of each alone, and scaling a light scales
+    // its result. The loop stops at a relative change of 1e-7, so the results agree to ~1e-6.
+    const Level level = test::smallMaze();
+    const LevelMesh mesh(level, kResolution);
+    RayScene scene(mesh);
+    const std::vector<Vec3> both = computeDirectIrradiance(mesh, scene, level.lights);
+    const std::vector<Vec3> first = computeDirectIrradiance(mesh, scene, {level.lights[0]});
+    const std::vector<Vec3> second = computeDirectIrradiance(mesh, scene, {level.lights[1]});
+    std::vector<Vec3> scaled = first;
+    for (Vec3& v : scaled)
+        v = v * 3.5;
+    for (int depth : {1, 2, 4}) {
+        MrtSettings s = atDepth(depth);
+        s.tolerance = 1e-7;
+        const MrtSolver solver(level, mesh, sharedCache(), s);
+        const MrtResult rBoth = solver.relight(both), r1 = solver.relight(first),
+                        r2 = solver.relight(second), rScaled = solver.relight(scaled);
+        double maxValue = 0, sumDiff = 0, scaleDiff = 0;
+        for (std::size_t i = 0; i < both.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                maxValue = std::max(maxValue, std::abs(rBoth.indirect[i][c]));
+                sumDiff = std::max(sumDiff, std::abs(rBoth.indirect[i][c] - r1.indirect[i][c] -
+                                                     r2.indirect[i][c]));
+                scaleDiff =
+                    std::max(scaleDiff, std::abs(rScaled.indirect[i][c] - 3.5 * r1.indirect[i][c]));
+            }
+        EXPECT_GT(rBoth.iterations, 3) << "depth " << depth;
+        EXPECT_LT(sumDiff, 1e-5 * maxValue) << "depth " << depth;
+        EXPECT_LT(scaleDiff, 1e-5 * 3.5 * maxValue) << "depth " << depth;
+    }
 }
 
 TEST(MrtPropagation, AnOpeningOntoAWallLetsLightEscape) {

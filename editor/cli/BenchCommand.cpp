@@ -23,6 +23,8 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <set>
+#include <tuple>
 #include <random>
 #include <sstream>
 
@@ -290,7 +292,8 @@ int runBench(const BenchOptions& options) {
     const int repeats = quick ? 15 : 60;
     const std::vector<std::string> levelNames =
         quick ? std::vector<std::string>{"default", "cedec_scale"}
-              : std::vector<std::string>{"default", "cedec_scale", "maze8", "maze16"};
+              : std::vector<std::string>{"default", "closed_room", "ring", "teaser",
+                                         "cedec_scale", "maze8", "maze16"};
     const std::vector<int> ks = quick ? std::vector<int>{1, 4, 16, 64}
                                       : std::vector<int>{1, 2, 4, 8, 16, 22, 32, 64};
     const std::vector<int> depths = quick ? std::vector<int>{0, 2} : std::vector<int>{0, 1, 2, 3};
@@ -304,14 +307,15 @@ int runBench(const BenchOptions& options) {
     // Steps for the progress bar: levels x (sweep + tessellations + tolerances), scaling,
     // precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
-                                                            resolutions.size() + tolerances.size()) +
+                                                            depths.size() + resolutions.size() +
+                                                            tolerances.size()) +
                                        scaleSides.size() + sampleCounts.size() +
                                        resolutions.size() + 2);
     ProgressBar bar("bench");
     int done = 0;
     auto tick = [&] { bar.update(++done, steps); };
 
-    Csv relight("level,resolution,basis,k,depth,bounce_tolerance,iterations,project_ms,"
+    Csv relight("level,resolution,basis,k,depth,carry,bounce_tolerance,iterations,project_ms,"
                 "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
                 "rel_max,mean_bias,gflops,fraction_of_peak,pareto");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
@@ -327,9 +331,11 @@ int runBench(const BenchOptions& options) {
     struct Row {
         std::string level;
         int resolution, k, depth;
+        bool carry;
         std::string basis;
         double tolerance;
         Measured m;
+        bool isDefault; ///< the default configuration (summary table)
     };
     std::vector<Row> rows;
     std::map<std::pair<std::string, int>, std::pair<double, std::size_t>> refInfo;
@@ -357,25 +363,30 @@ int runBench(const BenchOptions& options) {
                              fmt(p.referenceMs), fmt(p.directMs));
             refInfo[{name, resolution}] = {p.referenceMs, p.mesh->vertices().size()};
             ModuleCache& cache = cacheFor(resolution, level->cellSize);
-            auto run = [&](BasisType basis, int k, int depth, double tolerance) {
+            auto run = [&](BasisType basis, int k, int depth, double tolerance, bool carry,
+                           bool isDefault) {
                 MrtSettings s;
                 s.basis = basis;
                 s.k = k;
                 s.depth = depth;
+                s.carry = carry;
                 s.tolerance = tolerance;
-                rows.push_back({name, resolution, k, depth, basisTypeName(basis), tolerance,
-                                measure(p, cache, s, repeats)});
+                rows.push_back({name, resolution, k, depth, carry, basisTypeName(basis),
+                                tolerance, measure(p, cache, s, repeats), isDefault});
                 tick();
             };
             if (full) {
                 for (BasisType basis : kAllBasisTypes)
                     for (int k : ks)
                         for (int depth : depths)
-                            run(basis, k, depth, 1e-3);
+                            run(basis, k, depth, 1e-3, true, false);
+                // CEDEC's truncation: light still travelling after `depth` cells is dropped.
+                for (int depth : depths)
+                    run(BasisType::Hybrid, 16, depth, 1e-3, false, false);
                 for (double tol : tolerances)
-                    run(BasisType::Hybrid, 16, 2, tol);
+                    run(BasisType::Hybrid, 16, 2, tol, true, false);
             }
-            run(BasisType::Hybrid, 16, 2, 1e-3);
+            run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
         }
     }
 
@@ -398,7 +409,8 @@ int runBench(const BenchOptions& options) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
         const double gflops = r.m.work.flops() / (r.m.total.median / 1000) / 1e9;
-        relight.row(r.level, r.resolution, r.basis, r.k, r.depth, fmt(r.tolerance),
+        relight.row(r.level, r.resolution, r.basis, r.k, r.depth, r.carry ? 1 : 0,
+                    fmt(r.tolerance),
                     r.m.iterations, fmt(r.m.project.median), fmt(r.m.propagate.median),
                     fmt(r.m.reconstruct.median), fmt(r.m.total.median), fmt(r.m.total.p10),
                     fmt(r.m.total.p90), fmt(r.m.error.relRmse), fmt(r.m.error.relMax),
@@ -534,8 +546,7 @@ int runBench(const BenchOptions& options) {
     md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const std::string& name : levelNames)
         for (const Row& r : rows)
-            if (r.level == name && r.basis == "hybrid" && r.k == 16 && r.depth == 2 &&
-                r.tolerance == 1e-3) {
+            if (r.level == name && r.isDefault) {
                 const auto [refMs, vertices] = refInfo[{name, r.resolution}];
                 md << "| " << name << " | " << r.resolution << " | " << vertices << " | "
                    << fmt(r.m.total.median) << " | " << fmt(r.m.project.median) << " | "
@@ -545,13 +556,29 @@ int runBench(const BenchOptions& options) {
                    << " | " << (refMs > 0 ? fmt(refMs / r.m.total.median) + "x" : "-") << " | "
                    << fmt(r.m.work.flops() / (r.m.total.median / 1000) / 1e9) << " |\n";
             }
+    md << "\n## Depth, with and without carry (hybrid, k 16, resolution 8)\n\n"
+       << "Without carry, light still travelling after `depth` cells is dropped (CEDEC's "
+          "truncation); with carry (the default) it goes on in the next bounce iteration.\n\n"
+       << "| level | depth | carry | rel_rmse | mean_bias | iterations | relight ms |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- |\n";
+    std::set<std::tuple<std::string, int, bool>> shown; // the tolerance sweep repeats one
+    for (const std::string& name : levelNames)
+        for (int carry : {0, 1})
+            for (const Row& r : rows)
+                if (r.level == name && r.resolution == kDefaultResolution && r.basis == "hybrid" &&
+                    r.k == 16 && r.tolerance == 1e-3 && r.carry == (carry == 1) &&
+                    shown.insert({name, r.depth, r.carry}).second)
+                    md << "| " << name << " | " << r.depth << " | " << (r.carry ? "on" : "off")
+                       << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
+                       << " | " << r.m.iterations << " | " << fmt(r.m.total.median) << " |\n";
     md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
-    md << "| level | basis | k | depth | relight ms | rel_rmse |\n| --- | --- | --- | --- | --- | --- |\n";
+    md << "| level | basis | k | depth | carry | relight ms | rel_rmse |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (pareto[i])
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
-               << rows[i].depth << " | " << fmt(rows[i].m.total.median) << " | "
-               << fmt(rows[i].m.error.relRmse) << " |\n";
+               << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
+               << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
        << "| edit | median ms | layout |\n| --- | --- | --- |\n"
        << latencyMd.str();
