@@ -3,11 +3,13 @@
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <limits>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 
 namespace mrt {
 
@@ -192,13 +194,27 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             Link link = makeLink(a, w.fromSide, to, w.toSide);
             link.last = static_cast<int>(w.turns.size()) == settings.depth - 1;
             if (w.turns.empty()) {
-                m_neighbourLinks.push_back(link);
+                ++m_neighbourCount;
             } else {
                 link.through = composed(w.turns);
-                m_throughLinks.push_back(link);
             }
+            m_links.push_back(link);
         }
     }
+    std::stable_sort(m_links.begin(), m_links.end(), [](const Link& a, const Link& b) {
+        return std::tie(a.toGroup, a.toCell, a.toSlot) < std::tie(b.toGroup, b.toCell, b.toSlot);
+    });
+    // Slices of about 256 links, cut only between destination cells.
+    constexpr std::size_t kLinkSlice = 256;
+    m_linkSlices.push_back(0);
+    for (std::size_t i = 1; i < m_links.size(); ++i) {
+        const Link& a = m_links[i - 1];
+        const Link& b = m_links[i];
+        if (i - m_linkSlices.back() >= kLinkSlice &&
+            (a.toGroup != b.toGroup || a.toCell != b.toCell))
+            m_linkSlices.push_back(i);
+    }
+    m_linkSlices.push_back(m_links.size());
 }
 
 std::vector<MrtSolver::WorldLink> MrtSolver::walkLinks(const LevelGrid& grid, int a, int depth) {
@@ -262,9 +278,8 @@ MrtSolver::Work MrtSolver::work(int iterations) const {
                              : 0);
         w.bytes += n * cols * (8 + 4 + 4 + 8);
     }
-    for (const auto* links : {&m_neighbourLinks, &m_throughLinks})
-        for (const Link& l : *links)
-            w.propagate += iterations * 3 * (l.through >= 0 ? 2 * f * f : f);
+    for (const Link& l : m_links)
+        w.propagate += iterations * 3 * (l.through >= 0 ? 2 * f * f : f);
     return w;
 }
 
@@ -335,20 +350,37 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     forTasks([&](const Task& t) {
         const Group& g = m_groups[t.group];
         const int m = static_cast<int>(g.cells.size()), n = g.vertices;
+        // Only the columns with direct light are projected: most cells of a maze see no
+        // light directly, and a zero column projects to zero exactly.
         Mat ed(n, t.count);
+        std::vector<int> lit;
+        lit.reserve(t.count);
         for (int col = 0; col < t.count; ++col) {
             const int j = (t.begin + col) % m, c = (t.begin + col) / m;
             const Vec3* d = direct.data() + m_mesh.cellFirstVertex(g.cells[j]);
-            float* out = ed.col(col).data();
-            for (int i = 0; i < n; ++i)
+            float* out = ed.col(static_cast<int>(lit.size())).data();
+            bool any = false;
+            for (int i = 0; i < n; ++i) {
                 out[i] = static_cast<float>(d[i][c]);
+                any = any || out[i] != 0;
+            }
+            if (any)
+                lit.push_back(col);
         }
         const Channel& ch = g.channels[t.op];
         auto y = y0[t.group].middleCols(t.begin, t.count);
-        if (exchange)
-            y.noalias() = ch.project * ed;
-        else
-            y.noalias() = ch.project.topRows(g.k) * ed;
+        const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
+        const int count = static_cast<int>(lit.size());
+        if (count == t.count) {
+            y.noalias() = ch.project.topRows(rows) * ed;
+        } else {
+            y.setZero();
+            if (count > 0) {
+                const Mat projected = ch.project.topRows(rows) * ed.leftCols(count);
+                for (int i = 0; i < count; ++i)
+                    y.col(lit[i]) = projected.col(i);
+            }
+        }
         auto xs = x[t.group].middleCols(t.begin, t.count);
         xs.topRows(g.k) = y.topRows(g.k);
         if (exchange)
@@ -361,42 +393,59 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     start = std::chrono::steady_clock::now();
     if (exchange) {
         std::vector<double> change2(tasks), norm2(tasks);
+        // What each module sends from its state (and the light still travelling through it).
+        auto send = [&](const Task& t) {
+            const Group& g = m_groups[t.group];
+            auto out = sent[t.group].middleCols(t.begin, t.count);
+            out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
+            out.noalias() += g.channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
+            incoming[t.group].middleCols(t.begin, t.count).setZero();
+            if (g.carry.size() > 0) {
+                auto carried = arrived[t.group].middleCols(t.begin, t.count);
+                out.noalias() += g.carry * carried;
+                carried.setZero();
+            }
+        };
+        forTasks(send);
         for (int it = 1; it <= m_settings.maxIterations; ++it) {
             result.iterations = it;
-            forTasks([&](const Task& t) {
-                const Group& g = m_groups[t.group];
-                auto out = sent[t.group].middleCols(t.begin, t.count);
-                out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
-                out.noalias() += g.channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
-                incoming[t.group].middleCols(t.begin, t.count).setZero();
-                if (g.carry.size() > 0) {
-                    auto carried = arrived[t.group].middleCols(t.begin, t.count);
-                    out.noalias() += g.carry * carried;
-                    carried.setZero();
-                }
-            });
-            // Carry the fields along the links; channels are independent columns.
-            forRange(channels, [&](std::size_t cb, std::size_t ce) {
-                for (std::size_t c = cb; c < ce; ++c) {
-                    Eigen::VectorXf field(f);
-                    auto deliver = [&](const Link& l, const Eigen::VectorXf& v) {
-                        const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
-                        const int col = static_cast<int>(c) * mt + l.toCell;
-                        incoming[l.toGroup].col(col).segment(l.toSlot * f, f) += v;
-                        if (l.last && m_groups[l.toGroup].carry.size() > 0)
-                            arrived[l.toGroup].col(col).segment(l.toSlot * f, f) += v;
-                    };
-                    for (const Link& l : m_neighbourLinks) {
-                        const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                        field = sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
-                        deliver(l, field);
-                    }
-                    for (const Link& l : m_throughLinks) {
-                        const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                        field.noalias() =
-                            m_composed[l.through] *
-                            sent[l.fromGroup].col(c * mf + l.fromCell).segment(l.fromSlot * f, f);
-                        deliver(l, field);
+            // Carry the fields along the links: slices of links with distinct destinations
+            // in parallel, every channel of a link at once.
+            forRange(m_linkSlices.size() - 1, [&](std::size_t sb, std::size_t se) {
+                Eigen::VectorXf field(f);
+                for (std::size_t i = m_linkSlices[sb]; i < m_linkSlices[se]; ++i) {
+                    const Link& l = m_links[i];
+                    const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
+                    const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
+                    const bool carried = l.last && m_groups[l.toGroup].carry.size() > 0;
+                    for (int c = 0; c < channels; ++c) {
+                        const float* from =
+                            sent[l.fromGroup].col(c * mf + l.fromCell).data() + l.fromSlot * f;
+                        const int col = c * mt + l.toCell;
+                        float* to = incoming[l.toGroup].col(col).data() + l.toSlot * f;
+                        float* also =
+                            carried ? arrived[l.toGroup].col(col).data() + l.toSlot * f : nullptr;
+                        if (l.through < 0) {
+                            for (int r = 0; r < f; ++r)
+                                to[r] += from[r];
+                            if (also)
+                                for (int r = 0; r < f; ++r)
+                                    also[r] += from[r];
+                            continue;
+                        }
+                        const Eigen::Map<const Eigen::VectorXf> x(from, f);
+                        if (f == 16) // the default field size: a fixed-size, unrolled product
+                            field.noalias() =
+                                Eigen::Map<const Eigen::Matrix<float, 16, 16>>(
+                                    m_composed[l.through].data()) *
+                                Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from);
+                        else
+                            field.noalias() = m_composed[l.through] * x;
+                        for (int r = 0; r < f; ++r)
+                            to[r] += field[r];
+                        if (also)
+                            for (int r = 0; r < f; ++r)
+                                also[r] += field[r];
                     }
                 }
             });
@@ -413,6 +462,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     fields = in;
                     xs.topRows(g.k) = y0[t.group].middleCols(t.begin, t.count).topRows(g.k);
                     xs.topRows(g.k).noalias() += g.channels[t.op].receive * in;
+                    // The next iteration's send, in the same pass over these columns (one
+                    // synchronisation less per iteration; wasted once, after the last).
+                    send(t);
                 }
             });
             double change = 0, norm = 0;

@@ -33,7 +33,7 @@ public:
             std::lock_guard guard(m_mutex);
             m_job = &job;
             m_wanted = helpers;
-            m_active = helpers;
+            m_active.store(helpers, std::memory_order_relaxed);
             ++m_generation;
             m_published.store(m_generation, std::memory_order_release);
         }
@@ -43,8 +43,14 @@ public:
         t_inPool = true;
         job();
         t_inPool = wasInPool;
+        // Helpers usually finish within microseconds of the caller: spin before sleeping, as
+        // a futex wake-up costs more than that (the runtime runs ~20 loops per relight).
+        // Briefly (~0.1 ms): on a busy machine the helper may not be running at all, and
+        // then sleeping frees the core for it.
+        for (int spin = 0; spin < 2000 && m_active.load(std::memory_order_acquire) != 0; ++spin)
+            __builtin_ia32_pause();
         std::unique_lock wait(m_mutex);
-        m_done.wait(wait, [&] { return m_active == 0; });
+        m_done.wait(wait, [&] { return m_active.load(std::memory_order_acquire) == 0; });
         m_job = nullptr;
     }
 
@@ -85,9 +91,12 @@ private:
                 job = m_job;
             }
             (*job)();
-            std::lock_guard guard(m_mutex);
-            if (--m_active == 0)
+            // The last helper wakes the caller if it sleeps; taking the mutex orders the
+            // notification after the caller's check of m_active (no lost wake-up).
+            if (m_active.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+                std::lock_guard guard(m_mutex);
                 m_done.notify_one();
+            }
         }
     }
 
@@ -99,7 +108,7 @@ private:
     std::uint64_t m_generation = 0;
     std::atomic<std::uint64_t> m_published{0}; ///< m_generation, readable without the lock
     int m_wanted = 0;
-    int m_active = 0;
+    std::atomic<int> m_active{0}; ///< helpers still running the current job
     bool m_stop = false;
 };
 

@@ -93,8 +93,8 @@ public:
     /// Distinct module variants (type + albedos) in the level.
     int variantCount() const { return static_cast<int>(m_groups.size()); }
     /// Ordered module pairs that exchange light: neighbours and (depth 2) two cells away.
-    int neighbourLinks() const { return static_cast<int>(m_neighbourLinks.size()); }
-    int throughLinks() const { return static_cast<int>(m_throughLinks.size()); }
+    int neighbourLinks() const { return m_neighbourCount; }
+    int throughLinks() const { return static_cast<int>(m_links.size()) - m_neighbourCount; }
 
     /// Indirect irradiance at every vertex from the direct irradiance at every vertex. With
     /// `singleChannel` (allowed when allGrey() and the direct light is grey, r = g = b), only the
@@ -169,8 +169,11 @@ private:
     std::vector<Eigen::MatrixXf> m_composed; ///< through operators per turn sequence, f x f
     std::vector<Group> m_groups;
     std::vector<std::pair<int, int>> m_cellSlot; ///< cell -> (group, index within group)
-    std::vector<Link> m_neighbourLinks;
-    std::vector<Link> m_throughLinks;
+    /// All links, sorted by destination (group, cell, side), and the boundaries of slices
+    /// that share no destination: the slices run in parallel without write conflicts.
+    std::vector<Link> m_links;
+    std::vector<std::size_t> m_linkSlices;
+    int m_neighbourCount = 0;
 };
 
 } // namespace mrt
