@@ -1,9 +1,8 @@
 // Probe irradiance against the reference: the reference solve's radiosity gathered with
 // Embree rays (RadianceGather.h) at the same points and normals (+-X, +-Y, +-Z).
 //
-// The sample levels (levels/default.json, levels/maze8.json at resolution 8) take 2-25 s of
-// reference solve each, so that report is a disabled test:
-//   probe_accuracy_test --gtest_also_run_disabled_tests --gtest_filter=*SampleLevels*
+// The sample levels (levels/default.json, levels/maze8.json at resolution 8) take a few
+// seconds of reference solve each (SampleLevels).
 #include "TestLevels.h"
 
 #include "mrt/level/LevelIO.h"
@@ -212,7 +211,9 @@ TEST(ProbeAccuracy, SmallMazeMatchesTheReference) {
     EXPECT_LT(scattered.relRmse, 0.15);
 }
 
-TEST(ProbeAccuracy, DISABLED_SampleLevels) {
+TEST(ProbeAccuracy, SampleLevels) {
+    // The aim: <= 10 % between probes on the sample mazes, at the default grid (4).
+    // The same MRT solution through the coarser grid 3 is printed beside it.
     for (const char* name : {"default.json", "maze8.json"}) {
         const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name);
         ASSERT_TRUE(level) << level.error();
@@ -223,16 +224,20 @@ TEST(ProbeAccuracy, DISABLED_SampleLevels) {
         std::printf("%s (resolution %d, %d cells, %d probes; reference + MRT %.1f s):\n", name,
                     kDefaultResolution, static_cast<int>(level->cells.size()),
                     s->probes->probeCount(), seconds);
-        print("at probe centres", measure(*s, probeCentres(*s->probes), 64));
-        print("at scattered points", measure(*s, scatteredPoints(*level, 20), 64));
-        // The same MRT solution through a finer probe grid.
-        ProbeSettings four;
-        four.grid = 4;
+        const std::vector<Vec3> scatteredAt = scatteredPoints(*level, 20);
+        const ProbeError atProbes = measure(*s, probeCentres(*s->probes), 64);
+        const ProbeError scattered = measure(*s, scatteredAt, 64);
+        print("at probe centres", atProbes);
+        print("at scattered points", scattered);
+        EXPECT_LT(atProbes.relRmse, 0.06) << name;
+        EXPECT_LT(scattered.relRmse, 0.10) << name;
+        EXPECT_LT(std::abs(scattered.meanBias), 0.02) << name;
+        ProbeSettings three;
+        three.grid = 3;
         s->probes = std::make_unique<LightProbes>(*level, s->ref.mesh,
-                                                  cacheFor(kDefaultResolution), MrtSettings{}, four);
+                                                  cacheFor(kDefaultResolution), MrtSettings{}, three);
         s->probes->update(s->mrt, s->ref.direct);
-        print("grid 4, at probe centres", measure(*s, probeCentres(*s->probes), 64));
-        print("grid 4, at scattered points", measure(*s, scatteredPoints(*level, 20), 64));
+        print("grid 3, at scattered points", measure(*s, scatteredAt, 64));
         const LightingError vertices =
             compareLighting(s->ref.mesh, s->mrt.indirect, s->ref.solution.indirect);
         std::printf("  (MRT vertex indirect: rel_rmse %.4f, mean_bias %+.4f)\n", vertices.relRmse,

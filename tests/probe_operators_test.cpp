@@ -76,9 +76,12 @@ TEST(ProbeOperators, UniformRadianceEverywhereGivesItsIrradiance) {
 }
 
 TEST(ProbeOperators, OwnSurfacesOfAClosedCubeSumToTheirSolidAngle) {
-    // The centre probe of a dead end sees its five faces: 5/6 of the sphere. At radiosity 1
-    // (radiance 1 / pi) over solid angle Omega, E_00 = A_0 (1 / pi) Omega Y_00 = Omega Y_00.
-    const auto ops = probeOperators(sharedCache(), ProbeSettings{});
+    // The centre probe of a dead end (grid 3 has one) sees its five faces: 5/6 of the
+    // sphere. At radiosity 1 (radiance 1 / pi) over solid angle Omega,
+    // E_00 = A_0 (1 / pi) Omega Y_00 = Omega Y_00.
+    ProbeSettings three;
+    three.grid = 3;
+    const auto ops = probeOperators(sharedCache(), three);
     const ProbeTypeOperators& t = ops->types[static_cast<int>(ModuleType::DeadEnd)];
     const Eigen::VectorXd sh = t.shFromRadiosity * Eigen::VectorXd::Ones(t.shFromRadiosity.cols());
     const int centre = probeSlot(1, 1, 1, 3);
@@ -122,8 +125,8 @@ TEST(ProbeOperators, CacheFileRoundTripsAndRejectsCorruption) {
     ASSERT_FALSE(corrupt);
     EXPECT_NE(corrupt.error().find("checksum"), std::string::npos) << corrupt.error();
     // Another grid gets its own file.
-    ProbeSettings four;
-    four.grid = 4;
-    EXPECT_EQ(fs::path(probeOperatorPath(cache, four)).filename(), "probes-r4-g4-i125.mrtc");
+    ProbeSettings three;
+    three.grid = 3;
+    EXPECT_EQ(fs::path(probeOperatorPath(cache, three)).filename(), "probes-r4-g3-i167.mrtc");
     fs::remove_all(dir);
 }

@@ -17,8 +17,10 @@ inline constexpr std::uint32_t kProbeOperatorVersion = 1;
 
 /// Settings of the light probes of every module.
 struct ProbeSettings {
-    /// Probes per cell edge: grid^3 per cell on a lattice, 1 to 16.
-    int grid = 3;
+    /// Probes per cell edge: grid^3 per cell on a lattice, 1 to 16. Between probes the
+    /// error is interpolation: on levels/maze8.json (resolution 8) grid 3 gives rel_rmse
+    /// 0.125 at scattered points, grid 4 0.084 (ProbeAccuracy.SampleLevels).
+    int grid = 4;
     /// Distance of the outer probe layers from the cell's faces, as a fraction of the cell
     /// (in (0, 0.5)); between them the layers are evenly spaced. 0: 1 / (2 grid), a uniform
     /// lattice across cells. No probe lies on (or in) a wall, floor or ceiling.
