@@ -8,6 +8,7 @@
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/runtime/Relighter.h"
 
 #include <gtest/gtest.h>
 
@@ -236,6 +237,34 @@ TEST(StabilityLimits, CliRefusalNamesTheFileAndTheField) {
     EXPECT_EQ(solve.exitCode, 2);
     EXPECT_NE(solve.err.find(path + ": cells[1]"), std::string::npos) << solve.err;
     fs::remove(path);
+}
+
+TEST(StabilityLimits, ResolutionFlagThatWouldExhaustMemoryIsRefusedByEveryEntryPoint) {
+    // A 100 x 100 level is fine at the default resolution but not at --resolution 16
+    // (16 million vertices): `mrt solve` and the Relighter (editor, scripts, `mrt render`)
+    // refuse it before building the mesh, naming where the resolution came from.
+    Json j = emptyLevel();
+    for (int z = 0; z < 100; ++z)
+        for (int x = 0; x < 100; ++x)
+            j["cells"].push_back(cellJson(x, z, "dead_end"));
+    const std::string path = tempPath("wide100.json");
+    std::ofstream(path) << j.dump();
+    const CliRun solve = runMrt("solve " + path + " --method mrt --resolution 16");
+    EXPECT_EQ(solve.exitCode, 2);
+    EXPECT_NE(solve.err.find(path + ": --resolution: 10000 cells at resolution 16"),
+              std::string::npos)
+        << solve.err;
+    fs::remove(path);
+    const Result<Level> level = parseLevel(j.dump(), "wide100.json");
+    ASSERT_TRUE(level.ok()) << level.error();
+    RelightSettings settings;
+    settings.resolution = 16;
+    Relighter relighter;
+    const auto lit = relighter.relight(*level, settings);
+    ASSERT_FALSE(lit.ok());
+    EXPECT_NE(lit.error().find("settings.resolution: 10000 cells at resolution 16"),
+              std::string::npos)
+        << lit.error();
 }
 
 TEST(StabilityLimits, A64By64MazeLoadsAndRelightsByMrt) {

@@ -99,15 +99,22 @@ void printTimings(const Json& timings) {
 } // namespace
 
 Result<int> levelResolution(const Level& level, int flag, const std::string& path) {
-    if (flag > 0)
-        return flag;
-    if (!level.settings.contains("resolution"))
-        return kDefaultResolution;
-    const Json& r = level.settings["resolution"];
-    if (!r.is_number_integer() || r.get<int>() < 1 || r.get<int>() > kMaxResolution)
-        return Error{path + ": settings.resolution: expected an integer in [1, " +
-                     std::to_string(kMaxResolution) + "]"};
-    return r.get<int>();
+    int resolution = kDefaultResolution;
+    if (flag > 0) {
+        resolution = flag;
+    } else if (level.settings.contains("resolution")) {
+        const Json& r = level.settings["resolution"];
+        if (!r.is_number_integer() || r.get<int>() < 1 || r.get<int>() > kMaxResolution)
+            return Error{path + ": settings.resolution: expected an integer in [1, " +
+                         std::to_string(kMaxResolution) + "]"};
+        resolution = r.get<int>();
+    }
+    // Refuse a mesh too large for memory before building it.
+    if (Status s = checkLevelResolution(level, resolution, path,
+                                        flag > 0 ? "--resolution" : "settings.resolution");
+        !s)
+        return Error{s.error()};
+    return resolution;
 }
 
 int runSolve(const SolveOptions& options) {

@@ -1,5 +1,6 @@
 #include "mrt/runtime/Relighter.h"
 
+#include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/MrtSolver.h"
@@ -214,6 +215,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     const auto start = Clock::now();
     State& state = *m_state;
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
+    if (Status s = checkLevelResolution(level, resolution, level.name, "settings.resolution"); !s)
+        return Error{s.error()};
     const std::string dir = settings.cacheDir.empty() ? defaultCacheDirectory() : settings.cacheDir;
     const Result<MrtSettings> mrtSettings = mrtSettingsOf(settings);
     if (settings.method == RelightMethod::Mrt && !mrtSettings)
