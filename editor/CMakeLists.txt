@@ -26,6 +26,8 @@ if(MRT_BUILD_EDITOR)
     render/ShadowMaps.cpp
     render/LightCulling.cpp
     render/Overlay.cpp
+    render/SphereMesh.cpp
+    render/ObjectInstances.cpp
     render/Renderer.cpp
     render/OffscreenTarget.cpp
     render/PngFile.cpp

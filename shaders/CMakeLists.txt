@@ -10,6 +10,13 @@ set(MRT_SHADER_SOURCES
   shadow.vert
   color.vert
   color.frag
+  object.vert
+  object.frag
+)
+set(MRT_SHADER_INCLUDES
+  ${CMAKE_CURRENT_SOURCE_DIR}/common.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/lighting.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/objects.glsl
 )
 
 set(MRT_SPIRV_FILES)
@@ -19,7 +26,7 @@ foreach(src ${MRT_SHADER_SOURCES})
   add_custom_command(
     OUTPUT ${out}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -o ${out} ${in}
-    DEPENDS ${in} ${CMAKE_CURRENT_SOURCE_DIR}/common.glsl
+    DEPENDS ${in} ${MRT_SHADER_INCLUDES}
     COMMENT "Compiling shader ${src}"
     VERBATIM)
   list(APPEND MRT_SPIRV_FILES ${out})

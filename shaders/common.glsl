@@ -1,4 +1,4 @@
-// Shared by level.vert / level.frag. Mirrors editor/render/GpuTypes.h (std140; sizes checked
+// Shared by the level and object shaders. Mirrors editor/render/GpuTypes.h (std140; sizes checked
 // there with static_assert).
 #define MAX_LIGHTS 16
 
@@ -8,6 +8,7 @@
 #define VIEW_ALBEDO 3
 #define VIEW_ERROR 4
 #define VIEW_WIREFRAME 5
+#define VIEW_PROBES 6
 
 struct GpuLight {
     vec4 positionType;  // xyz: metres; w: 0 point, 1 spot

@@ -393,6 +393,7 @@ render::RenderScene EditorApp::scene() const {
     s.showGrid = m_showGrid;
     s.selectedCell = m_selectedCell ? level().findCell(m_selectedCell->x, m_selectedCell->z) : -1;
     s.selectedLight = m_selectedLight;
+    s.selectedObject = m_selectedObject;
     double mx = 0, my = 0;
     if (m_window && !ImGui::GetIO().WantCaptureMouse) {
         glfwGetCursorPos(m_window, &mx, &my);

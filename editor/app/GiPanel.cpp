@@ -54,8 +54,15 @@ void GiPanel::draw(EditorApp& app) {
     int resolution = s.resolution > 0 ? s.resolution : kDefaultResolution;
     if (ImGui::SliderInt("resolution", &resolution, 2, 16))
         setSetting(app, "resolution", resolution);
+    // The combo lists every view mode by its CLI name, in enum order (value = index).
+    static const std::string viewItems = [] {
+        std::string items;
+        for (render::ViewMode m : render::kAllViewModes)
+            items += std::string(render::viewModeName(m)) + '\0';
+        return items;
+    }();
     int view = int(app.viewMode());
-    if (ImGui::Combo("view", &view, "full\0direct\0indirect\0albedo\0error\0wireframe\0"))
+    if (ImGui::Combo("view", &view, viewItems.c_str()))
         app.setViewMode(static_cast<render::ViewMode>(view));
     ImGui::SliderFloat("exposure", &app.exposure(), 0.05f, 8.0f, "%.2f",
                        ImGuiSliderFlags_Logarithmic);

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     std::string view = "full";
     app.add_option("--view", view, "View mode to start in")
-        ->check(CLI::IsMember({"full", "direct", "indirect", "albedo", "error", "wireframe"}));
+        ->check(CLI::IsMember(mrt::render::viewModeNames()));
     app.add_flag("--validation", options.validation, "Enable the Vulkan validation layer");
     app.add_option("--ui-map", options.uiMapPath,
                    "Write widget positions as JSON each frame (GUI tests)");

@@ -34,7 +34,7 @@ int runRender(const RenderOptions& options) {
     const auto view = render::viewModeFromName(options.view);
     if (!view)
         return fail(kExitBadInput,
-                    "--view: expected full, direct, indirect, albedo, error or wireframe");
+                    "--view: expected full, direct, indirect, albedo, error, wireframe or probes");
 
     // Relight settings: the level's settings, then the flags.
     auto settings = relightSettingsFromJson(level->settings, options.level + ": settings");
@@ -117,6 +117,15 @@ int runRender(const RenderOptions& options) {
     std::printf("rendered    %s -> %s (%ux%u, view %s, %s)\n", options.level.c_str(),
                 options.output.c_str(), options.width, options.height, options.view.c_str(),
                 context.deviceName().c_str());
+    const render::RenderStats& stats = renderer.stats();
+    // Probes exist only after an MRT relight of a level with objects (the plan skips them
+    // otherwise): say so where the image would lack them.
+    const bool wantProbes = !level->objects.empty() || *view == render::ViewMode::Probes;
+    std::printf("drawn       %d triangles, %d objects, %d probe spheres%s\n", stats.triangles,
+                stats.objectsDrawn, stats.probesDrawn,
+                wantProbes && !(*lighting)->probes
+                    ? " (no probes: they follow an MRT relight of a level with objects)"
+                    : "");
     if (*view == render::ViewMode::Error)
         std::printf("error scale 0 .. %.4g W/m^2 (legend, bottom left: blue 0, red max)\n",
                     renderer.stats().errorScale);

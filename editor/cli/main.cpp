@@ -5,6 +5,10 @@
 
 #include "mrt/util/ParallelFor.h"
 
+#ifdef MRT_HAVE_RENDER
+#include "ViewMode.h"
+#endif
+
 #include <CLI/CLI.hpp>
 
 int main(int argc, char** argv) {
@@ -98,7 +102,7 @@ int main(int argc, char** argv) {
     renderCmd->add_option("--width", render.width, "Image width")->check(CLI::Range(16, 8192))->capture_default_str();
     renderCmd->add_option("--height", render.height, "Image height")->check(CLI::Range(16, 8192))->capture_default_str();
     renderCmd->add_option("--view", render.view, "View mode")
-        ->check(CLI::IsMember({"full", "direct", "indirect", "albedo", "error", "wireframe"}))
+        ->check(CLI::IsMember(mrt::render::viewModeNames()))
         ->capture_default_str();
     renderCmd->add_option("--camera-pos", render.cameraPos, "Camera position X,Y,Z (metres)")
         ->expected(3)->delimiter(',');

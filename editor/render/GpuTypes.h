@@ -42,6 +42,23 @@ struct FaceVertex {
 };
 static_assert(sizeof(FaceVertex) == 56);
 
+/// A vertex of the unit sphere the object shaders place per instance (object.vert input); on
+/// the unit sphere the position is also the normal.
+struct ObjectVertex {
+    float position[3];
+};
+static_assert(sizeof(ObjectVertex) == 12);
+
+/// One sphere instance as object.vert / object.frag read it (std430 `GpuObject` in
+/// shaders/objects.glsl): a dynamic object, or a light probe in the probes view.
+struct GpuObject {
+    glm::vec4 centreRadius; ///< xyz centre (m); w radius (m)
+    glm::vec4 albedo;       ///< rgb diffuse albedo
+    glm::uvec4 flags; ///< x light mask (LightCulling bits); y 1: add direct light; z 1: selected
+    glm::vec4 sh[9];  ///< rgb irradiance SH9 (W/m^2), SphericalHarmonics.h order
+};
+static_assert(sizeof(GpuObject) == 12 * 16);
+
 /// A vertex of the flat-coloured overlay (color.vert inputs).
 struct ColorVertex {
     float position[3];

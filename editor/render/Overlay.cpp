@@ -120,10 +120,11 @@ OverlayGeometry buildOverlay(const RenderScene& scene) {
         }
     }
     if (scene.showGizmos) {
-        // Dynamic objects: three great circles per sphere.
+        // Dynamic objects: three great circles per sphere, just outside the shaded sphere and
+        // depth tested, so they outline its visible half without cutting across it.
         for (const Object& obj : level.objects) {
             const glm::vec3 c(obj.position.x, obj.position.y, obj.position.z);
-            const float r = float(obj.radius);
+            const float r = 1.02f * float(obj.radius);
             const glm::vec4 col(0.8f, 0.8f, 0.9f, 1.0f);
             for (int axis = 0; axis < 3; ++axis) {
                 glm::vec3 prev{};
@@ -133,7 +134,7 @@ OverlayGeometry buildOverlay(const RenderScene& scene) {
                     q[(axis + 1) % 3] += r * std::cos(a);
                     q[(axis + 2) % 3] += r * std::sin(a);
                     if (k > 0)
-                        line(o.frontLines, prev, q, col);
+                        line(o.depthLines, prev, q, col);
                     prev = q;
                 }
             }

@@ -12,7 +12,7 @@ glm::vec3 heatColor(float t);
 
 /// Flat-coloured overlay geometry for one frame.
 struct OverlayGeometry {
-    std::vector<ColorVertex> depthLines; ///< world space, depth tested (grid)
+    std::vector<ColorVertex> depthLines; ///< world space, depth tested (grid, object outlines)
     std::vector<ColorVertex> frontLines; ///< world space, always on top (gizmos, selection)
     std::vector<ColorVertex> screenTris; ///< clip space (x, y in -1..1), on top (legend)
 };

@@ -22,7 +22,8 @@ struct RenderScene {
     float exposure = 1.0f; ///< linear scale on radiance before tone mapping
     int selectedCell = -1; ///< index into level->cells, highlighted
     int hoveredCell = -1;
-    int selectedLight = -1; ///< index into level->lights, its gizmo highlighted
+    int selectedLight = -1;  ///< index into level->lights, its gizmo highlighted
+    int selectedObject = -1; ///< index into level->objects, tinted
     bool showGrid = true;
     bool showGizmos = true;
     /// Extra overlay lines in world space (tool previews), display-referred colours.

@@ -1,7 +1,9 @@
 #include "Renderer.h"
 
 #include "EmbeddedShaders.h"
+#include "ObjectInstances.h"
 #include "Overlay.h"
+#include "SphereMesh.h"
 #include "VkCheck.h"
 #include "VulkanContext.h"
 
@@ -18,6 +20,10 @@ namespace mrt::render {
 namespace {
 
 constexpr VkFormat kAtlasFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+/// Icosphere subdivisions: 320 triangles for an object (smooth silhouette at editor zoom),
+/// 80 for a 12 cm probe sphere (a few pixels across; a maze has thousands of probes).
+constexpr int kObjectSphereSubdivisions = 2;
+constexpr int kProbeSphereSubdivisions = 1;
 
 VkShaderModule loadShader(VkDevice device, const char* name) {
     const ShaderCode code = embeddedShader(name);
@@ -104,7 +110,7 @@ Renderer::Renderer(const VulkanContext& context, VkRenderPass renderPass,
                    const RendererOptions& options)
     : m_context(context), m_renderPass(renderPass) {
     VkDevice device = context.device();
-    VkDescriptorSetLayoutBinding bindings[4]{};
+    VkDescriptorSetLayoutBinding bindings[5]{};
     bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                    VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
     bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
@@ -112,13 +118,15 @@ Renderer::Renderer(const VulkanContext& context, VkRenderPass renderPass,
     bindings[2] = {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                    nullptr};
     bindings[3] = {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    bindings[4] = {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                   VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sl.bindingCount = 4;
+    sl.bindingCount = 5;
     sl.pBindings = bindings;
     MRT_VK_CHECK(vkCreateDescriptorSetLayout(device, &sl, nullptr, &m_setLayout));
     VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                      {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2},
-                                     {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+                                     {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
     pi.poolSizeCount = 3;
@@ -145,15 +153,35 @@ Renderer::Renderer(const VulkanContext& context, VkRenderPass renderPass,
     // A depth pre-pass first, so the lighting shader (the frame's main cost on lavapipe)
     // runs once per pixel however the faces overlap.
     m_depthPrepass =
-        createPipeline("level.vert", nullptr, true, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true,
-                       VK_CULL_MODE_BACK_BIT);
+        createPipeline("level.vert", nullptr, Vertices::Face, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
+                       true, VK_CULL_MODE_BACK_BIT);
     // Shading pipelines, one per view mode, are created on first use (record()).
-    m_linesDepth = createPipeline("color.vert", "color.frag", false,
+    m_linesDepth = createPipeline("color.vert", "color.frag", Vertices::Color,
                                   VK_PRIMITIVE_TOPOLOGY_LINE_LIST, true, VK_CULL_MODE_NONE);
-    m_linesFront = createPipeline("color.vert", "color.frag", false,
+    m_linesFront = createPipeline("color.vert", "color.frag", Vertices::Color,
                                   VK_PRIMITIVE_TOPOLOGY_LINE_LIST, false, VK_CULL_MODE_NONE);
-    m_trisScreen = createPipeline("color.vert", "color.frag", false,
+    m_trisScreen = createPipeline("color.vert", "color.frag", Vertices::Color,
                                   VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, false, VK_CULL_MODE_NONE);
+
+    // The two unit spheres, in one vertex and one index buffer (the coarse one after the fine).
+    const SphereMesh fine = icosphere(kObjectSphereSubdivisions),
+                     coarse = icosphere(kProbeSphereSubdivisions);
+    m_fineIndexCount = static_cast<std::uint32_t>(fine.indices.size());
+    m_coarseFirstIndex = m_fineIndexCount;
+    m_coarseIndexCount = static_cast<std::uint32_t>(coarse.indices.size());
+    m_coarseVertexOffset = static_cast<std::int32_t>(fine.vertices.size());
+    const std::size_t sphereVertices = fine.vertices.size() + coarse.vertices.size();
+    m_sphereVertices = GpuBuffer(context, sphereVertices * sizeof(ObjectVertex),
+                                 VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    m_sphereIndices = GpuBuffer(context, (m_fineIndexCount + m_coarseIndexCount) * 4,
+                                VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    auto* sphereVertex = static_cast<ObjectVertex*>(m_sphereVertices.mapped());
+    std::memcpy(sphereVertex, fine.vertices.data(), fine.vertices.size() * sizeof(ObjectVertex));
+    std::memcpy(sphereVertex + fine.vertices.size(), coarse.vertices.data(),
+                coarse.vertices.size() * sizeof(ObjectVertex));
+    auto* sphereIndex = static_cast<std::uint32_t*>(m_sphereIndices.mapped());
+    std::memcpy(sphereIndex, fine.indices.data(), fine.indices.size() * 4);
+    std::memcpy(sphereIndex + m_fineIndexCount, coarse.indices.data(), coarse.indices.size() * 4);
 
     VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     si.magFilter = si.minFilter = VK_FILTER_LINEAR;
@@ -188,13 +216,16 @@ Renderer::~Renderer() {
     for (VkPipeline p : m_levelPipelines)
         if (p)
             vkDestroyPipeline(device, p, nullptr);
+    for (VkPipeline p : m_objectPipelines)
+        if (p)
+            vkDestroyPipeline(device, p, nullptr);
     vkDestroyPipelineLayout(device, m_levelLayout, nullptr);
     vkDestroyPipelineLayout(device, m_colorLayout, nullptr);
     vkDestroyDescriptorPool(device, m_pool, nullptr);
     vkDestroyDescriptorSetLayout(device, m_setLayout, nullptr);
 }
 
-VkPipeline Renderer::createPipeline(const char* vert, const char* frag, bool levelVertices,
+VkPipeline Renderer::createPipeline(const char* vert, const char* frag, Vertices vertices,
                                     VkPrimitiveTopology topology, bool depthTest,
                                     VkCullModeFlags cull, bool depthEqual, int viewMode) {
     VkDevice device = m_context.device();
@@ -222,7 +253,7 @@ VkPipeline Renderer::createPipeline(const char* vert, const char* frag, bool lev
         stages[1].pSpecializationInfo = &spec;
     std::vector<VkVertexInputAttributeDescription> attrs;
     VkVertexInputBindingDescription binding{};
-    if (levelVertices) {
+    if (vertices == Vertices::Face) {
         binding = {0, sizeof(FaceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
         attrs = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(FaceVertex, position)},
                  {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(FaceVertex, normal)},
@@ -230,6 +261,9 @@ VkPipeline Renderer::createPipeline(const char* vert, const char* frag, bool lev
                  {3, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(FaceVertex, atlasUv)},
                  {4, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(FaceVertex, faceUv)},
                  {5, 0, VK_FORMAT_R32_SINT, offsetof(FaceVertex, cell)}};
+    } else if (vertices == Vertices::Object) {
+        binding = {0, sizeof(ObjectVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+        attrs = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ObjectVertex, position)}};
     } else {
         binding = {0, sizeof(ColorVertex), VK_VERTEX_INPUT_RATE_VERTEX};
         attrs = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ColorVertex, position)},
@@ -262,7 +296,8 @@ VkPipeline Renderer::createPipeline(const char* vert, const char* frag, bool lev
     ds.depthWriteEnable = depthTest && !depthEqual ? VK_TRUE : VK_FALSE;
     ds.depthCompareOp = depthEqual ? VK_COMPARE_OP_EQUAL : VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blend{};
-    blend.blendEnable = levelVertices ? VK_FALSE : VK_TRUE;
+    // Only the overlay blends (translucent gizmos); shaded surfaces are opaque.
+    blend.blendEnable = vertices == Vertices::Color ? VK_TRUE : VK_FALSE;
     blend.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
     blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
     blend.colorBlendOp = VK_BLEND_OP_ADD;
@@ -291,7 +326,7 @@ VkPipeline Renderer::createPipeline(const char* vert, const char* frag, bool lev
     info.pDepthStencilState = &ds;
     info.pColorBlendState = &cb;
     info.pDynamicState = &dy;
-    info.layout = levelVertices ? m_levelLayout : m_colorLayout;
+    info.layout = vertices == Vertices::Color ? m_colorLayout : m_levelLayout;
     info.renderPass = m_renderPass;
     VkPipeline pipeline;
     MRT_VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
@@ -308,21 +343,23 @@ void Renderer::updateDescriptors() {
     VkDescriptorImageInfo shadow{m_shadows->sampler(), m_shadows->view(),
                                  VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorBufferInfo masks{m_cellLights.buffer(), 0, VK_WHOLE_SIZE};
-    VkWriteDescriptorSet w[4]{};
-    for (int i = 0; i < 4; ++i) {
+    VkDescriptorBufferInfo objects{m_objects.buffer(), 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[5]{};
+    for (int i = 0; i < 5; ++i) {
         w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
         w[i].dstSet = m_set;
         w[i].dstBinding = static_cast<std::uint32_t>(i);
         w[i].descriptorCount = 1;
         w[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-                                     : (i == 3 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                     : (i >= 3 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
                                                : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER);
     }
     w[3].pBufferInfo = &masks;
+    w[4].pBufferInfo = &objects;
     w[0].pBufferInfo = &ub;
     w[1].pImageInfo = &atlas;
     w[2].pImageInfo = &shadow;
-    vkUpdateDescriptorSets(m_context.device(), 4, w, 0, nullptr);
+    vkUpdateDescriptorSets(m_context.device(), 5, w, 0, nullptr);
 }
 
 void Renderer::prepare(const RenderScene& scene, VkExtent2D extent) {
@@ -411,6 +448,21 @@ void Renderer::prepare(const RenderScene& scene, VkExtent2D extent) {
     }
     std::memcpy(m_cellLights.mapped(), masks.data(), maskBytes);
 
+    // Sphere instances: objects where they are now, SH from the newest probes (every frame:
+    // a few lookups, so a dragged object is relit as it moves).
+    const ObjectInstances spheres = buildObjectInstances(scene, masks);
+    m_objectCount = static_cast<std::uint32_t>(spheres.objectCount);
+    m_probeCount = static_cast<std::uint32_t>(spheres.instances.size()) - m_objectCount;
+    const VkDeviceSize objectBytes = spheres.instances.size() * sizeof(GpuObject);
+    if (!m_objects || m_objects.size() < objectBytes) {
+        // Never empty: the descriptor needs a buffer even with nothing to draw.
+        m_objects = GpuBuffer(m_context, std::max<VkDeviceSize>(objectBytes * 2, 4096),
+                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        m_descriptorsDirty = true;
+    }
+    if (objectBytes > 0)
+        std::memcpy(m_objects.mapped(), spheres.instances.data(), objectBytes);
+
     // Shadow maps: which lights need a new map.
     const glm::vec3 lo = m_geometry->boundsMin(), hi = m_geometry->boundsMax();
     float farPlane = std::max(4.0f, glm::length(hi - lo) * 1.1f + 2.0f);
@@ -466,7 +518,11 @@ void Renderer::prepare(const RenderScene& scene, VkExtent2D extent) {
         std::memcpy(dst + m_depthLineCount + m_frontLineCount, overlay.screenTris.data(),
                     m_screenTriCount * sizeof(ColorVertex));
     }
-    m_stats.triangles = static_cast<int>(m_geometry->indices().size() / 3);
+    m_stats.objectsDrawn = static_cast<int>(m_objectCount);
+    m_stats.probesDrawn = static_cast<int>(m_probeCount);
+    m_stats.triangles = static_cast<int>(
+        m_geometry->indices().size() / 3 +
+        (m_objectCount * m_fineIndexCount + m_probeCount * m_coarseIndexCount) / 3);
     m_stats.prepareMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -565,11 +621,31 @@ void Renderer::record(VkCommandBuffer cmd, VkFramebuffer framebuffer, VkExtent2D
         vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);
         VkPipeline& shading = m_levelPipelines[static_cast<int>(m_view)];
         if (!shading)
-            shading = createPipeline("level.vert", "level.frag", true,
+            shading = createPipeline("level.vert", "level.frag", Vertices::Face,
                                      VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true,
                                      VK_CULL_MODE_BACK_BIT, true, static_cast<int>(m_view));
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, shading);
         vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);
+    }
+    // Spheres after the level, depth tested against it and writing depth (the overlay's
+    // depth-tested lines then hide behind them). Instance i reads GpuObject i.
+    if (m_objectCount + m_probeCount > 0 && m_atlasLayoutReady) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_levelLayout, 0, 1, &m_set,
+                                0, nullptr);
+        VkPipeline& spheres = m_objectPipelines[static_cast<int>(m_view)];
+        if (!spheres)
+            spheres = createPipeline("object.vert", "object.frag", Vertices::Object,
+                                     VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true,
+                                     VK_CULL_MODE_BACK_BIT, false, static_cast<int>(m_view));
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, spheres);
+        VkBuffer sb = m_sphereVertices.buffer();
+        vkCmdBindVertexBuffers(cmd, 0, 1, &sb, &zero);
+        vkCmdBindIndexBuffer(cmd, m_sphereIndices.buffer(), 0, VK_INDEX_TYPE_UINT32);
+        if (m_objectCount)
+            vkCmdDrawIndexed(cmd, m_fineIndexCount, m_objectCount, 0, 0, 0);
+        if (m_probeCount)
+            vkCmdDrawIndexed(cmd, m_coarseIndexCount, m_probeCount, m_coarseFirstIndex,
+                             m_coarseVertexOffset, m_objectCount);
     }
     if (m_overlay) {
         VkBuffer ob = m_overlay.buffer();

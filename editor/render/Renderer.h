@@ -24,7 +24,9 @@ class VulkanContext;
 struct RenderStats {
     double prepareMs = 0; ///< CPU: geometry, atlas, uniforms, overlay
     int shadowMapsRendered = 0;
-    int triangles = 0;
+    int triangles = 0;    ///< level faces plus spheres
+    int objectsDrawn = 0; ///< dynamic objects drawn as spheres
+    int probesDrawn = 0;  ///< probe spheres (probes view)
     bool atlasUploaded = false;
     double errorScale = 0;  ///< W/m^2 at the top of the error legend
     double gpuShadowMs = 0; ///< device time of the shadow passes (previous frame)
@@ -37,7 +39,9 @@ struct RendererOptions {
 };
 
 /// Draws a level: module faces with per-pixel direct light (cube shadow maps) and indirect
-/// light from the GI atlas, tone mapped to sRGB, plus grid, gizmos and selection. The same
+/// light from the GI atlas, tone mapped to sRGB; dynamic objects as spheres with the same
+/// direct light and per-pixel probe SH irradiance (and, in the probes view, every probe as a
+/// small sphere lit by its own SH); plus grid, gizmos and selection. The same
 /// code records into an offscreen framebuffer or a swapchain image (the target owns the
 /// render pass; see createRenderPass).
 class Renderer {
@@ -68,9 +72,11 @@ public:
     const GiAtlas& atlas() const { return m_atlas; }
 
 private:
+    /// Vertex inputs of a pipeline: FaceVertex, ColorVertex or ObjectVertex.
+    enum class Vertices { Face, Color, Object };
     /// `frag` null: depth only. `depthEqual`: test EQUAL against a pre-pass, no depth writes.
     /// `viewMode` >= 0 sets the fragment shader's specialization constant 0.
-    VkPipeline createPipeline(const char* vert, const char* frag, bool levelVertices,
+    VkPipeline createPipeline(const char* vert, const char* frag, Vertices vertices,
                               VkPrimitiveTopology topology, bool depthTest, VkCullModeFlags cull,
                               bool depthEqual = false, int viewMode = -1);
     void updateDescriptors();
@@ -83,7 +89,8 @@ private:
     VkPipelineLayout m_levelLayout = VK_NULL_HANDLE;
     VkPipelineLayout m_colorLayout = VK_NULL_HANDLE;
     VkPipeline m_depthPrepass = VK_NULL_HANDLE;
-    VkPipeline m_levelPipelines[6] = {}; ///< per ViewMode, created on first use
+    VkPipeline m_levelPipelines[kViewModeCount] = {};  ///< per ViewMode, created on first use
+    VkPipeline m_objectPipelines[kViewModeCount] = {}; ///< spheres, per ViewMode, on first use
     ViewMode m_view = ViewMode::Full;
     VkPipeline m_linesDepth = VK_NULL_HANDLE;
     VkPipeline m_linesFront = VK_NULL_HANDLE;
@@ -98,6 +105,8 @@ private:
     GpuBuffer m_uniforms;
     GpuBuffer m_vertices, m_indices;
     GpuBuffer m_overlay;
+    GpuBuffer m_sphereVertices, m_sphereIndices; ///< fine then coarse unit sphere
+    GpuBuffer m_objects;                         ///< GpuObject per sphere instance (storage)
     GpuImage m_atlasImage;
     GpuBuffer m_atlasStaging;
     bool m_atlasDirty = false;
@@ -114,6 +123,11 @@ private:
     // Per-frame state between prepare() and record().
     glm::mat4 m_clipFromWorld{1.0f};
     std::uint32_t m_depthLineCount = 0, m_frontLineCount = 0, m_screenTriCount = 0;
+    std::uint32_t m_objectCount = 0, m_probeCount = 0; ///< sphere instances, objects first
+    /// Index ranges of the two spheres in m_sphereIndices: objects get the fine one, the
+    /// (possibly thousands of) small probe spheres the coarse one.
+    std::uint32_t m_fineIndexCount = 0, m_coarseFirstIndex = 0, m_coarseIndexCount = 0;
+    std::int32_t m_coarseVertexOffset = 0;
     RenderStats m_stats;
     const Level* m_level = nullptr;         ///< the scene's level between prepare() and record()
     VkQueryPool m_queries = VK_NULL_HANDLE; ///< 3 timestamps: start, after shadows, end

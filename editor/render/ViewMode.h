@@ -3,7 +3,9 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace mrt::render {
 
@@ -15,11 +17,15 @@ enum class ViewMode : std::int32_t {
     Albedo = 3,    ///< surface colour
     Error = 4,     ///< |indirect - reference indirect| as a heat map
     Wireframe = 5, ///< full lighting with the GI vertex grid and module boundaries
+    Probes = 6,    ///< full lighting plus every light probe as a small sphere lit by its SH
 };
 
-inline constexpr std::array<ViewMode, 6> kAllViewModes = {ViewMode::Full,     ViewMode::Direct,
-                                                          ViewMode::Indirect, ViewMode::Albedo,
-                                                          ViewMode::Error,    ViewMode::Wireframe};
+/// Number of view modes (pipelines are kept per mode).
+inline constexpr int kViewModeCount = 7;
+
+inline constexpr std::array<ViewMode, kViewModeCount> kAllViewModes = {
+    ViewMode::Full,  ViewMode::Direct,    ViewMode::Indirect, ViewMode::Albedo,
+    ViewMode::Error, ViewMode::Wireframe, ViewMode::Probes};
 
 /// Name used on the command line and in the UI ("indirect").
 inline const char* viewModeName(ViewMode mode) {
@@ -30,8 +36,17 @@ inline const char* viewModeName(ViewMode mode) {
     case ViewMode::Albedo: return "albedo";
     case ViewMode::Error: return "error";
     case ViewMode::Wireframe: return "wireframe";
+    case ViewMode::Probes: return "probes";
     }
     return "full";
+}
+
+/// Every view mode's name, in enum order (command-line choices).
+inline std::vector<std::string> viewModeNames() {
+    std::vector<std::string> names;
+    for (ViewMode m : kAllViewModes)
+        names.push_back(viewModeName(m));
+    return names;
 }
 
 /// Parse a view mode name; empty when unknown.
