@@ -168,7 +168,8 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     MrtResult last;
     for (int r = 0; r < repeats + 1; ++r) {
         t = Clock::now();
-        MrtResult result = solver.relight(p.direct);
+        // What a relight needs when there are no dynamic objects: no state kept for probes.
+        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty());
         const double ms = msSince(t);
         if (r == 0)
             continue; // warm-up

@@ -178,7 +178,7 @@ int runSolve(const SolveOptions& options) {
             greyLights = greyLights && l.intensity.x == l.intensity.y && l.intensity.y == l.intensity.z;
         const bool single = solver.allGrey() && greyLights;
         const auto relightStart = Clock::now();
-        MrtResult result = solver.relight(direct, single);
+        MrtResult result = solver.relight(direct, single, !level.objects.empty());
         const double relightMs = msSince(relightStart);
         indirect = std::move(result.indirect);
         // Probes light the dynamic objects: only when the level has some (the plan says so).

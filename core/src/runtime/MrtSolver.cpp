@@ -290,7 +290,8 @@ bool MrtSolver::allGrey() const {
     return true;
 }
 
-MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel) const {
+MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel,
+                             bool keepState) const {
     MRT_CHECK(direct.size() == m_mesh.vertices().size(), "%zu direct values for %zu vertices",
               direct.size(), m_mesh.vertices().size());
     MRT_CHECK(!singleChannel || allGrey(), "a single channel needs grey albedo everywhere");
@@ -435,10 +436,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                         }
                         const Eigen::Map<const Eigen::VectorXf> x(from, f);
                         if (f == 16) // the default field size: a fixed-size, unrolled product
+                                     // (lazyProduct: no call into the general GEMV kernel)
                             field.noalias() =
                                 Eigen::Map<const Eigen::Matrix<float, 16, 16>>(
-                                    m_composed[l.through].data()) *
-                                Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from);
+                                    m_composed[l.through].data())
+                                    .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
                         else
                             field.noalias() = m_composed[l.through] * x;
                         for (int r = 0; r < f; ++r)
@@ -506,7 +508,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     });
     result.timings.reconstruct = msSince(start);
 
-    // Keep each cell's final state for probes.
+    // Keep each cell's final state for probes (a few thousand small vectors: skipped when
+    // nothing reads them).
+    if (!keepState)
+        return result;
     const std::size_t cells = m_cellSlot.size();
     result.coefficients.resize(cells * 3);
     result.incomingFields.resize(cells * 12);

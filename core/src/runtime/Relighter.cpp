@@ -355,7 +355,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         const bool single = state.solver->allGrey() && greyLights(level.lights);
         if (single)
             skipped.push_back("channels: grey albedo and grey lights, one channel computed");
-        MrtResult result = state.solver->relight(lighting->direct, single);
+        MrtResult result = state.solver->relight(lighting->direct, single, !level.objects.empty());
         lighting->indirect = std::move(result.indirect);
         lighting->stages["project"] = result.timings.project;
         lighting->stages["propagate"] = result.timings.propagate;

@@ -98,8 +98,10 @@ public:
 
     /// Indirect irradiance at every vertex from the direct irradiance at every vertex. With
     /// `singleChannel` (allowed when allGrey() and the direct light is grey, r = g = b), only the
-    /// first channel is computed and copied: exact, a third of the work.
-    MrtResult relight(const std::vector<Vec3>& direct, bool singleChannel = false) const;
+    /// first channel is computed and copied: exact, a third of the work. Without `keepState`
+    /// the result has no coefficients and incoming fields (what only probes read).
+    MrtResult relight(const std::vector<Vec3>& direct, bool singleChannel = false,
+                      bool keepState = true) const;
     /// True when every module variant has grey albedo (one operator for all channels).
     bool allGrey() const;
 
