@@ -57,7 +57,9 @@ void relight(benchmark::State& state, const std::string& name, int depth, int k)
     MrtTimings sum;
     int iterations = 0;
     for (auto _ : state) {
-        MrtResult r = solver.relight(s.direct);
+        // A full relight as the simulation plan runs it for a level without dynamic objects
+        // (the sample levels have none): three channels, no state kept for probes.
+        MrtResult r = solver.relight(s.direct, false, !s.level.objects.empty());
         benchmark::DoNotOptimize(r.indirect.data());
         sum.project += r.timings.project;
         sum.propagate += r.timings.propagate;
