@@ -25,23 +25,3 @@ if(MRT_SANITIZE)
     add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
 endif()
-
-# Known findings, reported and left to their owners, are exempted here until fixed so the
-# suite stays green (a file-level exemption: the rest of the check stays on everywhere):
-#   CacheIO.h Reader::take() calls memcpy(nullptr, src, 0) for an empty matrix: UB, harmless.
-#   Fix: skip the memcpy when n == 0; then delete this block and cmake/ubsan.supp's entry.
-if(MRT_SANITIZE)
-  function(mrt_sanitizer_exceptions)
-    set_source_files_properties(
-      ${PROJECT_SOURCE_DIR}/core/src/precompute/ModuleCache.cpp
-      ${PROJECT_SOURCE_DIR}/core/src/precompute/ProbeOperators.cpp
-      DIRECTORY ${PROJECT_SOURCE_DIR}/core
-      PROPERTIES COMPILE_OPTIONS -fno-sanitize=nonnull-attribute)
-    if(MRT_FUZZ AND MRT_BUILD_TESTS)
-      set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/fuzz/cache_loader_fuzz.cpp
-        DIRECTORY ${PROJECT_SOURCE_DIR}/tests/fuzz
-        PROPERTIES COMPILE_OPTIONS -fno-sanitize=nonnull-attribute)
-    endif()
-  endfunction()
-  cmake_language(DEFER CALL mrt_sanitizer_exceptions)
-endif()
