@@ -185,7 +185,8 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
     const bool fields = !result.incomingFields.empty();
     const int rows = m_perCell * kShCount;
     using Strided = Eigen::Map<Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
-    Eigen::MatrixXf lit, sh, states;
+    Eigen::MatrixXf lit, litSh, sh, states;
+    std::vector<Eigen::Index> litCells;
     Eigen::Matrix<float, kShCount, Eigen::Dynamic> world(kShCount, 3 * m_perCell);
     for (std::size_t runBegin = begin; runBegin < end;) {
         const int type = m_cells[m_order[runBegin]].type;
@@ -195,8 +196,10 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
         const TypeOps& t = *m_types[type];
         const Eigen::Index cells = static_cast<Eigen::Index>(runEnd - runBegin);
         // What the surfaces reflect of their direct light, rho . e_d: column 3 j + channel
-        // is cell j's channel.
+        // is cell j's channel. Only cells with direct light are multiplied (most cells of a
+        // maze have none, and their columns would be exactly zero).
         lit.resize(t.vertices, 3 * cells);
+        litCells.clear();
         for (Eigen::Index j = 0; j < cells; ++j) {
             const CellInfo& info = m_cells[m_order[runBegin + j]];
             const Group& g = *m_groups[info.group];
@@ -205,14 +208,29 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
             const Vec3* e = direct.data() + info.firstVertex;
             const float *r0 = g.channels[0].albedo.data(), *r1 = g.channels[1].albedo.data(),
                         *r2 = g.channels[2].albedo.data();
-            float *c0 = lit.col(3 * j).data(), *c1 = c0 + t.vertices, *c2 = c1 + t.vertices;
+            const Eigen::Index slot = static_cast<Eigen::Index>(litCells.size());
+            float *c0 = lit.col(3 * slot).data(), *c1 = c0 + t.vertices, *c2 = c1 + t.vertices;
+            bool any = false;
             for (int i = 0; i < t.vertices; ++i) {
                 c0[i] = r0[i] * static_cast<float>(e[i].x);
                 c1[i] = r1[i] * static_cast<float>(e[i].y);
                 c2[i] = r2[i] * static_cast<float>(e[i].z);
+                any = any || c0[i] != 0 || c1[i] != 0 || c2[i] != 0;
+            }
+            if (any)
+                litCells.push_back(j);
+        }
+        const Eigen::Index litCount = static_cast<Eigen::Index>(litCells.size());
+        if (litCount == cells) {
+            sh.noalias() = t.shFromRadiosity * lit;
+        } else {
+            sh.setZero(rows, 3 * cells);
+            if (litCount > 0) {
+                litSh.noalias() = t.shFromRadiosity * lit.leftCols(3 * litCount);
+                for (Eigen::Index i = 0; i < litCount; ++i)
+                    sh.middleCols(3 * litCells[i], 3) = litSh.middleCols(3 * i, 3);
             }
         }
-        sh.noalias() = t.shFromRadiosity * lit;
 
         // The module's indirect light (basis coefficients) and the light entering through its
         // openings (landing on its surfaces, and seen directly): the cells' states
