@@ -78,6 +78,13 @@ if(MRT_BUILD_EDITOR)
                    ${CMAKE_BINARY_DIR}/test_output/gui)
   set_tests_properties(gui_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
     ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
+  # The same, killed with SIGKILL after an autosave and started again: the autosave is offered
+  # and recovered.
+  add_test(NAME gui_autosave_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_autosave_test.sh $<TARGET_FILE:mrt-editor>
+                   ${CMAKE_BINARY_DIR}/test_output/gui)
+  set_tests_properties(gui_autosave_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+    ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
 endif()
 
 # Benchmarks (not tests): built with the suite, run by hand or by `mrt bench`.

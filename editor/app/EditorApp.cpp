@@ -45,7 +45,6 @@ double msSince(Clock::time_point t) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
-constexpr double kAutosaveSeconds = 120.0;
 
 std::string stateDir(const char* xdgVar, const char* fallback) {
     if (const char* x = std::getenv(xdgVar); x && *x)
@@ -310,7 +309,8 @@ void EditorApp::quit() {
 
 void EditorApp::autosave() {
     if (!dirty() ||
-        std::chrono::duration<double>(Clock::now() - m_lastAutosave).count() < kAutosaveSeconds)
+        std::chrono::duration<double>(Clock::now() - m_lastAutosave).count() <
+            m_options.autosaveSeconds)
         return;
     m_lastAutosave = Clock::now();
     const std::string target = m_path.empty() ? untitledPath() : m_path;
@@ -370,6 +370,7 @@ void EditorApp::writeUiMap() {
     j["cells"] = level().cells.size();
     j["lights"] = level().lights.size();
     j["browser_open"] = m_browser.isOpen();
+    j["recovery_open"] = m_recovery.has_value();
     const std::string temp = m_options.uiMapPath + ".tmp";
     {
         std::ofstream out(temp);
@@ -657,7 +658,9 @@ void EditorApp::drawRecoveryPrompt() {
     if (ImGui::BeginPopupModal("Recover autosave", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
         ImGui::Text("An autosave of %s from a session that did not save exists.",
                     m_path.empty() ? "an untitled level" : m_path.c_str());
-        if (ImGui::Button("Recover")) {
+        const bool recover = ImGui::Button("Recover");
+        markItem("recover_button");
+        if (recover) {
             m_editor.setLevel(std::move(*m_recovery));
             m_recoveredUnsaved = true;
             m_recovery.reset();

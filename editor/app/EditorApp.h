@@ -46,6 +46,7 @@ struct EditorOptions {
     int shadowMapSize = 512;                        ///< texels per cube shadow face edge
     render::ViewMode view = render::ViewMode::Full; ///< the view mode to start in
     std::string uiMapPath; ///< write widget positions here each frame (GUI tests)
+    double autosaveSeconds = 120; ///< an edited level is autosaved this often
 };
 
 /// The mrt-editor application: window, renderer, ImGui panels, tools, files, live relight.

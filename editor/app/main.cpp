@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
     app.add_flag("--validation", options.validation, "Enable the Vulkan validation layer");
     app.add_option("--ui-map", options.uiMapPath,
                    "Write widget positions as JSON each frame (GUI tests)");
+    app.add_option("--autosave-seconds", options.autosaveSeconds,
+                   "Autosave an edited level this often")
+        ->check(CLI::Range(0.1, 86400.0))
+        ->capture_default_str();
     int threads = 0;
     app.add_option("--threads", threads, "Worker threads of the solver (default: all cores)")
         ->check(CLI::NonNegativeNumber);
