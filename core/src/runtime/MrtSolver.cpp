@@ -434,7 +434,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                                     also[r] += from[r];
                             continue;
                         }
-                        const Eigen::Map<const Eigen::VectorXf> x(from, f);
                         if (f == 16) // the default field size: a fixed-size, unrolled product
                                      // (lazyProduct: no call into the general GEMV kernel)
                             field.noalias() =
@@ -442,7 +441,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                                     m_composed[l.through].data())
                                     .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
                         else
-                            field.noalias() = m_composed[l.through] * x;
+                            field.noalias() =
+                                m_composed[l.through] * Eigen::Map<const Eigen::VectorXf>(from, f);
                         for (int r = 0; r < f; ++r)
                             to[r] += field[r];
                         if (also)
