@@ -267,15 +267,14 @@ TEST(StabilityLimits, ResolutionFlagThatWouldExhaustMemoryIsRefusedByEveryEntryP
         << lit.error();
 }
 
-TEST(StabilityLimits, A64By64MazeLoadsAndRelightsByMrt) {
+TEST(StabilityLimits, A64By64MazeLoadsRelightsAndRenders) {
     // Save a 64 x 64 perfect maze, load it back through the checks, light it by MRT at the
-    // default resolution (about 1.3 million vertices).
+    // default resolution (about 1.3 million vertices), and render it with `mrt render`.
     const Level maze = perfectMaze(64, 64, 64);
     const std::string path = tempPath("maze64.json");
     ASSERT_TRUE(saveLevel(maze, path).ok());
     const auto t0 = std::chrono::steady_clock::now();
     const Result<Level> loaded = loadLevel(path);
-    fs::remove(path);
     ASSERT_TRUE(loaded.ok()) << loaded.error();
     ASSERT_EQ(loaded->cells.size(), 64u * 64u);
     const auto t1 = std::chrono::steady_clock::now();
@@ -304,7 +303,20 @@ TEST(StabilityLimits, A64By64MazeLoadsAndRelightsByMrt) {
         ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
         lit += mean(v) > 0 ? 1 : 0;
     }
-    // Sixteen lights in a perfect maze: the bounce loop carries light two cells per
-    // iteration, so a good part of the maze is lit.
+    // Sixteen lights in a perfect maze: light is carried on along the corridors, so a good
+    // part of the maze is lit.
     EXPECT_GT(lit, 0.1 * static_cast<double>(r.indirect.size()));
+    // It renders headless (when the editor, hence `mrt render`, is built): a PNG comes out.
+    if (runMrt("render --help").exitCode == 0) {
+        const std::string png = tempPath("maze64.png");
+        const std::string cmd = "MRT_CACHE_DIR='" + tempPath("render-cache") + "' " +
+                                std::string(MRT_BIN_DIR) + "/mrt render '" + path + "' -o '" +
+                                png + "' --width 320 --height 180 >/dev/null 2>&1";
+        const int status = std::system(cmd.c_str());
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+        EXPECT_GT(fs::exists(png) ? fs::file_size(png) : 0, 1000u);
+        fs::remove(png);
+        fs::remove_all(tempPath("render-cache"));
+    }
+    fs::remove(path);
 }
