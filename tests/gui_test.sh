@@ -6,62 +6,15 @@
 # is missing.
 #   gui_test.sh MRT_EDITOR OUTPUT_DIR
 set -euo pipefail
-editor="$1"
-out="$2"
-
-if [ "${MRT_GUI_TEST_INNER:-}" != 1 ]; then
-    for tool in xvfb-run xdotool import python3; do
-        if ! command -v "$tool" >/dev/null; then
-            echo "SKIP: $tool is not installed"
-            exit 77
-        fi
-    done
-    export MRT_GUI_TEST_INNER=1
-    exec xvfb-run -a -s "-screen 0 1280x720x24" "$0" "$@"
-fi
-
-mkdir -p "$out"
-work="$(mktemp -d)"
-export HOME="$work/home" XDG_STATE_HOME="$work/state" XDG_CONFIG_HOME="$work/config"
-mkdir -p "$HOME"
+source "$(dirname "${BASH_SOURCE[0]}")/gui_lib.sh" "$@"
+log="$out/editor.log"
 saved="$work/saved level.json"
-ui="$work/ui.json"
-"$editor" --validation --ui-map "$ui" >"$out/editor.log" 2>&1 &
+"$editor" --validation --ui-map "$ui" >"$log" 2>&1 &
 pid=$!
 cleanup() { kill "$pid" 2>/dev/null || true; rm -rf "$work"; }
 trap cleanup EXIT
 
-fail() {
-    echo "FAIL: $*"
-    import -window root "$out/gui_failure.png" 2>/dev/null || true
-    cat "$out/editor.log"
-    exit 1
-}
-# Value of a key of the UI map the editor writes every frame.
-uival() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$ui" "$1" 2>/dev/null || true; }
-pos() { python3 -c "import json,sys; p=json.load(open(sys.argv[1]))[sys.argv[2]]; print(int(p[0]), int(p[1]))" "$ui" "$1"; }
-# Wait until the UI map says key == value.
-wait_for() {
-    for _ in $(seq 1 150); do
-        [ "$(uival "$1")" = "$2" ] && return 0
-        sleep 0.1
-    done
-    fail "waited for $1 == $2, have '$(uival "$1")'"
-}
-click() {
-    read -r x y < <(pos "$1")
-    xdotool mousemove "$x" "$y"
-    sleep 0.3
-    xdotool click 1
-    sleep 0.4
-}
-key() {
-    xdotool key "$@"
-    sleep 0.4
-}
-
-for _ in $(seq 1 300); do [ -s "$ui" ] && break; sleep 0.1; done
-[ -s "$ui" ] || fail "the editor did not start"
+wait_started
 wait_for cells 0
 xdotool mousemove 640 360
 sleep 0.5
