@@ -60,9 +60,10 @@ struct MrtResult {
 /// basis: a module sends Pout of its radiosity (direct part exactly, indirect through the
 /// basis), the neighbour receives it (the field is in the receiver's frame), and what lands
 /// on its surfaces (Pin) acts as new direct light, projected by its basis; at depth 2 light
-/// also crosses one cell without touching it (Pthrough) to the module beyond. A loop repeats
-/// the exchange (one more bounce between modules each time) until the fields change less
-/// than the tolerance. Operators are composed per module variant and side at construction;
+/// also crosses one cell without touching it (Pthrough) to the module beyond, and with carry
+/// what is still travelling where a link ends is sent on from there in the next iteration.
+/// A loop repeats the exchange (one more bounce between modules each time) until the fields
+/// change less than the tolerance. Operators are composed per module variant and side at construction;
 /// the links between cells are the pair operators (identity for neighbours, Pthrough for
 /// two cells away). Float arithmetic on double precomputes.
 class MrtSolver {
