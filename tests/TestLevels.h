@@ -87,6 +87,21 @@ inline Level smallMaze() {
     return level;
 }
 
+/// `level` turned 90 degrees about the origin: cell (x, z) -> (-z - 1, x), every module a
+/// quarter turn more, lights moved with it (point (x, y, z) -> (-z, y, x)).
+inline Level rotatedQuarterTurn(const Level& level) {
+    Level rotated = level;
+    for (Cell& c : rotated.cells) {
+        const int x = c.x;
+        c.x = -c.z - 1;
+        c.z = x;
+        c.rotation = (c.rotation + 90) % 360;
+    }
+    for (Light& l : rotated.lights)
+        l.position = {-l.position.z, l.position.y, l.position.x};
+    return rotated;
+}
+
 /// Everything the reference solve produces for a level.
 struct Solved {
     LevelMesh mesh;

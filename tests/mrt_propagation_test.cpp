@@ -246,15 +246,7 @@ TEST(MrtPropagation, RotatingTheLevelOnlyPermutes) {
     // module turns by 90, lights move with it. Local vertex i of each cell must relight the
     // same, up to float round-off and the direct light's ray tracing.
     const Level level = test::smallMaze();
-    Level rotated = level;
-    for (Cell& c : rotated.cells) {
-        const int x = c.x;
-        c.x = -c.z - 1;
-        c.z = x;
-        c.rotation = (c.rotation + 90) % 360;
-    }
-    for (Light& l : rotated.lights)
-        l.position = {-l.position.z, l.position.y, l.position.x};
+    const Level rotated = test::rotatedQuarterTurn(level);
     auto relight = [](const Level& lv) {
         const LevelMesh mesh(lv, kResolution);
         RayScene scene(mesh);

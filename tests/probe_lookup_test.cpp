@@ -172,15 +172,7 @@ TEST(ProbeLookup, RotatedLevelGivesRotatedProbes) {
     // the rotated point facing the rotated normal is the same, up to float round-off and
     // the direct light's ray tracing (as for the vertex lighting).
     const Level level = test::smallMaze();
-    Level rotated = level;
-    for (Cell& c : rotated.cells) {
-        const int x = c.x;
-        c.x = -c.z - 1;
-        c.z = x;
-        c.rotation = (c.rotation + 90) % 360;
-    }
-    for (Light& l : rotated.lights)
-        l.position = {-l.position.z, l.position.y, l.position.x};
+    const Level rotated = test::rotatedQuarterTurn(level);
     const Lit a = light(level), b = light(rotated);
     auto rot = [](const Vec3& v) { return Vec3{-v.z, v.y, v.x}; };
     double worst = 0, largest = 0;

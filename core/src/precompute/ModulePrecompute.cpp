@@ -120,4 +120,19 @@ ModuleVariant moduleVariantOf(const Level& level, int cellIndex) {
     return {cell.module, cell.material.appliedTo(level.materials)};
 }
 
+LevelVariants levelVariants(const Level& level) {
+    LevelVariants out;
+    out.ofCell.reserve(level.cells.size());
+    for (std::size_t c = 0; c < level.cells.size(); ++c) {
+        const ModuleVariant v = moduleVariantOf(level, static_cast<int>(c));
+        std::size_t g = 0;
+        while (g < out.variants.size() && !(out.variants[g] == v))
+            ++g;
+        if (g == out.variants.size())
+            out.variants.push_back(v);
+        out.ofCell.push_back(static_cast<int>(g));
+    }
+    return out;
+}
+
 } // namespace mrt

@@ -81,15 +81,11 @@ LightProbes::LightProbes(const Level& level, const LevelMesh& mesh, ModuleCache&
     // Cells by variant; per module type the view of the module's own surfaces.
     m_types.resize(kModuleTypeCount);
     m_cells.resize(level.cells.size());
-    std::vector<ModuleVariant> variants;
+    const LevelVariants grouped = levelVariants(level);
+    const std::vector<ModuleVariant>& variants = grouped.variants;
     for (std::size_t c = 0; c < level.cells.size(); ++c) {
-        const ModuleVariant v = moduleVariantOf(level, static_cast<int>(c));
-        std::size_t g = 0;
-        while (g < variants.size() && !(variants[g] == v))
-            ++g;
-        if (g == variants.size())
-            variants.push_back(v);
-        const int type = static_cast<int>(v.type);
+        const std::size_t g = static_cast<std::size_t>(grouped.ofCell[c]);
+        const int type = static_cast<int>(variants[g].type);
         if (!m_types[type]) {
             auto t = std::make_unique<TypeOps>();
             t->shFromRadiosity = ops.types[type].shFromRadiosity.cast<float>();

@@ -36,17 +36,11 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
               "mesh resolution %d, cache resolution %d", mesh.resolution(),
               cache.settings().resolution);
     // Group cells by variant, then fetch (or precompute) every variant at once.
-    std::vector<ModuleVariant> variants;
+    const LevelVariants grouped = levelVariants(level);
+    const std::vector<ModuleVariant>& variants = grouped.variants;
     m_cellSlot.resize(level.cells.size());
-    for (std::size_t c = 0; c < level.cells.size(); ++c) {
-        const ModuleVariant v = moduleVariantOf(level, static_cast<int>(c));
-        std::size_t g = 0;
-        while (g < variants.size() && !(variants[g] == v))
-            ++g;
-        if (g == variants.size())
-            variants.push_back(v);
-        m_cellSlot[c].first = static_cast<int>(g);
-    }
+    for (std::size_t c = 0; c < level.cells.size(); ++c)
+        m_cellSlot[c].first = grouped.ofCell[c];
     cache.prepare(variants, log);
     m_interfaces = cache.interfaces(log);
     const InterfaceOperators& io = *m_interfaces;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace mrt {
 
@@ -78,5 +79,13 @@ std::uint64_t precomputeKey(const ModuleVariant& variant, const PrecomputeSettin
 
 /// The variant of the module placed in `cell` of `level` (its materials with overrides).
 ModuleVariant moduleVariantOf(const Level& level, int cellIndex);
+
+/// The distinct variants of `level`'s cells, in order of first use, and each cell's index
+/// into them (what the solver and the probes group their cells by).
+struct LevelVariants {
+    std::vector<ModuleVariant> variants;
+    std::vector<int> ofCell;
+};
+LevelVariants levelVariants(const Level& level);
 
 } // namespace mrt
