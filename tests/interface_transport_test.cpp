@@ -64,12 +64,11 @@ BruteForce traceFrom(const LevelMesh& mesh, const RayScene& scene, int source, i
     BruteForce out;
     const int first = mesh.cellFirstVertex(source);
     for (int i = 0; i < mesh.cellVertexCount(source); ++i) {
-        const LevelVertex& v = mesh.vertices()[first + i];
-        const double power = radiosity[i] * v.patch.area();
+        const AxisRect p = mesh.patch(static_cast<std::size_t>(first + i));
+        const double power = radiosity[i] * p.area();
         if (power <= 0)
             continue;
         out.emitted += power;
-        const AxisRect& p = v.patch;
         const int a0 = tangentAxis(p.axis, 0), a1 = tangentAxis(p.axis, 1);
         Vec3 t0, t1;
         t0[a0] = 1;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 #include <unistd.h>
 
 using namespace mrt;
@@ -62,14 +63,71 @@ TEST(Relighter, EditsGiveWhatAFreshRelightGives) {
     EXPECT_EQ(moved->direct, reference->direct); // bit for bit
     EXPECT_LE(maxRelativeDifference(moved->indirect, reference->indirect), 1e-6);
 
-    // Add a light and rotate a module: the layout is rebuilt, the result is the fresh one.
+    // Add a light and rotate a module: the layout is updated, the result is the fresh one.
     level.lights.push_back(test::pointLight({9.0, 2.0, 2.0}, {4, 4, 8}));
     level.cells[4].rotation = (level.cells[4].rotation + 90) % 360;
     auto edited = *live.relight(level, s);
-    EXPECT_EQ(edited->plan["layout"], "rebuilt");
+    EXPECT_EQ(edited->plan["layout"], "updated");
+    EXPECT_EQ(edited->plan["edit"]["cells_rewritten"], 1);
     reference = fresh(level, s);
     EXPECT_EQ(edited->direct, reference->direct);
     EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
+}
+
+TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
+    // Edits of every kind on a 4 x 3 level with four lights, the answers held for 0, 1 or 2
+    // edits (the editor shows one while the next is computed), so the Relighter updates its
+    // current mesh, alternates between two, or builds a new one.
+    const RelightSettings s = mrtSettings();
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> kind(0, 4), turn(1, 3), type(0, kModuleTypeCount - 1);
+    for (int hold = 0; hold < 3; ++hold) {
+        Level level;
+        for (int z = 0; z < 3; ++z)
+            for (int x = 0; x < 4; ++x)
+                level.cells.push_back(test::cell(x, z, kAllModuleTypes[type(rng)], 90 * turn(rng)));
+        for (int i = 0; i < 4; ++i)
+            level.lights.push_back(test::pointLight({2.0 + 4 * i, 2.5, 2.0 + 3 * (i % 3)},
+                                                    {10.0 + i, 10, 12}));
+        Relighter live;
+        std::vector<std::shared_ptr<const LevelLighting>> held;
+        int reusedLights = 0, updated = 0;
+        for (int step = 0; step < 12; ++step) {
+            auto any = [&] {
+                return std::uniform_int_distribution<int>(
+                    0, static_cast<int>(level.cells.size()) - 1)(rng);
+            };
+            const int k = kind(rng);
+            if (k == 0) {
+                Cell& c = level.cells[any()];
+                c.rotation = (c.rotation + 90) % 360;
+            }
+            else if (k == 1)
+                level.cells[any()].module = kAllModuleTypes[type(rng)];
+            else if (k == 2 && level.cells.size() > 6)
+                level.cells.erase(level.cells.begin() + any());
+            else if (k == 3)
+                level.lights[step % 4].position.y = 1.0 + 0.1 * step;
+            else
+                level.cells.push_back(test::cell(4 + step, 1, ModuleType::Cross, 0));
+            auto lit = *live.relight(level, s);
+            const std::string where = "hold " + std::to_string(hold) + " step " +
+                                      std::to_string(step) + " edit " + std::to_string(k);
+            auto reference = fresh(level, s);
+            ASSERT_EQ(lit->mesh->vertices().size(), reference->mesh->vertices().size()) << where;
+            EXPECT_EQ(lit->direct, reference->direct) << where; // bit for bit
+            EXPECT_LE(maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
+            updated += lit->plan["layout"] == "updated";
+            if (lit->plan["layout"] == "updated")
+                reusedLights += 4 - lit->plan["direct"]["recomputed"].get<int>();
+            held.push_back(lit);
+            while (static_cast<int>(held.size()) > hold)
+                held.erase(held.begin());
+        }
+        // Some edits were out of some lights' sight: their direct light was carried over.
+        EXPECT_GT(reusedLights, 0) << "hold " << hold;
+        EXPECT_GT(updated, 6) << "hold " << hold;
+    }
 }
 
 TEST(Relighter, NothingChangedCostsNothing) {

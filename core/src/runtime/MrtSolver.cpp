@@ -285,7 +285,8 @@ bool MrtSolver::allGrey() const {
 }
 
 MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel,
-                             bool keepState) const {
+                             bool keepState, const std::vector<std::uint8_t>* litCells,
+                             std::vector<Vec3> storage) const {
     MRT_CHECK(direct.size() == m_mesh.vertices().size(), "%zu direct values for %zu vertices",
               direct.size(), m_mesh.vertices().size());
     MRT_CHECK(!singleChannel || allGrey(), "a single channel needs grey albedo everywhere");
@@ -300,7 +301,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         }
     const std::vector<Task>& taskList = singleChannel ? singleTasks : m_tasks;
     using Mat = Eigen::MatrixXf;
+    MRT_CHECK(!litCells || litCells->size() == m_cellSlot.size(), "%zu lit flags for %zu cells",
+              litCells ? litCells->size() : 0, m_cellSlot.size());
     MrtResult result;
+    result.indirect = std::move(storage);
     result.indirect.resize(direct.size());
     const int f = m_fieldSize;
     const int groups = static_cast<int>(m_groups.size());
@@ -352,6 +356,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         lit.reserve(t.count);
         for (int col = 0; col < t.count; ++col) {
             const int j = (t.begin + col) % m, c = (t.begin + col) / m;
+            if (litCells && !(*litCells)[static_cast<std::size_t>(g.cells[j])])
+                continue;
             const Vec3* d = direct.data() + m_mesh.cellFirstVertex(g.cells[j]);
             float* out = ed.col(static_cast<int>(lit.size())).data();
             bool any = false;

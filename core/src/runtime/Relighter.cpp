@@ -149,31 +149,57 @@ bool sameLight(const Light& a, const Light& b) {
              a.outerAngle == b.outerAngle));
 }
 
-/// The cells a light can reach in a straight line: the potentially visible set of every cell
-/// whose closed square holds it (a light on a side or corner sees from all of them); every
-/// cell when it is in none. Exact: a hidden cell gets no direct light at all.
-std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
-                            const CellVisibility& visibility, double cellSize) {
+/// The cells whose closed square holds the light (a light on a side or corner is in all of
+/// them).
+std::vector<int> cellsHolding(const Light& light, const LevelGrid& grid, double cellSize) {
     std::vector<int> out;
     const double fx = light.position.x / cellSize, fz = light.position.z / cellSize;
     const int x0 = static_cast<int>(std::floor(fx)), z0 = static_cast<int>(std::floor(fz));
-    std::vector<char> mark(static_cast<std::size_t>(grid.cellCount()), 0);
-    bool inside = false;
     for (int x = x0 - 1; x <= x0 + 1; ++x)
         for (int z = z0 - 1; z <= z0 + 1; ++z) {
             if (fx < x || fx > x + 1 || fz < z || fz > z + 1)
                 continue;
-            const int c = grid.cellAt(x, z);
-            if (c < 0)
-                continue;
-            inside = true;
-            for (int v : visibility.potentiallyVisible(c))
-                mark[v] = 1;
+            if (const int c = grid.cellAt(x, z); c >= 0)
+                out.push_back(c);
         }
+    return out;
+}
+
+/// The cells a light can reach in a straight line: the potentially visible set of every cell
+/// whose closed square holds it; every cell when it is in none. Exact: a hidden cell gets no
+/// direct light at all.
+std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
+                            const CellVisibility& visibility, double cellSize) {
+    const std::vector<int> holding = cellsHolding(light, grid, cellSize);
+    std::vector<char> mark(static_cast<std::size_t>(grid.cellCount()), 0);
+    for (int c : holding)
+        for (int v : visibility.potentiallyVisible(c))
+            mark[static_cast<std::size_t>(v)] = 1;
+    std::vector<int> out;
     for (int c = 0; c < grid.cellCount(); ++c)
-        if (!inside || mark[c])
+        if (holding.empty() || mark[static_cast<std::size_t>(c)])
             out.push_back(c);
     return out;
+}
+
+/// Carry a light's contribution over a layout edit: valid when the cells holding it are
+/// unchanged and none of them sees a changed position (then neither its lit cells nor any
+/// ray to them changed). Renumbers the cells (`newOf`: previous index -> new, or -1).
+bool carryOver(LightContribution& contribution, const Light& light, const LevelGrid& grid,
+               const CellVisibility& visibility, double cellSize, const std::vector<int>& newOf) {
+    const std::vector<int> holding = cellsHolding(light, grid, cellSize);
+    if (holding.empty())
+        return false; // lights every cell, the changed ones too
+    const auto& recomputed = visibility.recomputed();
+    for (int c : holding)
+        if (std::binary_search(recomputed.begin(), recomputed.end(), c))
+            return false;
+    for (int& c : contribution.cells) {
+        c = newOf[static_cast<std::size_t>(c)];
+        if (c < 0)
+            return false;
+    }
+    return true;
 }
 
 bool greyLights(const std::vector<Light>& lights) {
@@ -188,10 +214,16 @@ bool greyLights(const std::vector<Light>& lights) {
 struct Relighter::State {
     /// Cached module operators, kept while resolution, cell size and folder stay the same.
     std::unique_ptr<ModuleCache> cache;
-    /// The layout's mesh, ray scene and visibility, kept while layoutKey stays the same.
-    std::string layout;
-    std::shared_ptr<LevelMesh> mesh;
-    std::unique_ptr<RayScene> scene;
+    /// Meshes with their ray scenes. A layout edit updates one in place, rewriting only the
+    /// cells it changed: one no answer handed out still holds (the editor shows one answer
+    /// while the next is computed, so two alternate); a fresh one when all are held.
+    struct Layout {
+        std::shared_ptr<LevelMesh> mesh;
+        std::unique_ptr<RayScene> scene;
+    };
+    std::vector<Layout> layouts;
+    int current = -1; ///< index into layouts of the current layout's mesh
+    std::string layout; ///< layoutKey of the current layout
     std::unique_ptr<CellVisibility> visibility;
     /// Direct light per light, for the current layout.
     std::vector<std::pair<Light, LightContribution>> lights;
@@ -205,6 +237,24 @@ struct Relighter::State {
     /// The last answer and what it was for.
     std::shared_ptr<const LevelLighting> last;
     std::string lastKey;
+    /// Answers handed out before: one no caller holds any more lends its vectors to the next
+    /// (a level's per-vertex vectors are megabytes; fresh ones cost page faults every edit).
+    std::vector<std::shared_ptr<LevelLighting>> answers;
+
+    std::shared_ptr<LevelLighting> freshAnswer() {
+        for (auto& a : answers)
+            if (a.use_count() == 1) {
+                std::vector<Vec3> direct = std::move(a->direct), indirect = std::move(a->indirect);
+                *a = LevelLighting{};
+                a->direct = std::move(direct);
+                a->indirect = std::move(indirect);
+                return a;
+            }
+        auto a = std::make_shared<LevelLighting>();
+        if (answers.size() < 3)
+            answers.push_back(a);
+        return a;
+    }
 };
 
 Relighter::Relighter() : m_state(std::make_unique<State>()) {}
@@ -243,43 +293,114 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         return std::shared_ptr<const LevelLighting>(same);
     }
 
-    auto lighting = std::make_shared<LevelLighting>();
+    state.last.reset(); // replaced below; unless a caller holds it, its mesh may be the one to
+                        // update and its vectors lent
+    std::shared_ptr<LevelLighting> lighting = state.freshAnswer();
     lighting->method = settings.method;
     Json skipped = Json::array();
 
-    // Layout: mesh, ray scene and visibility, rebuilt only when the layout changed.
+    // Layout: mesh, ray scene and visibility. Unchanged: reused; edited: updated where the
+    // edit changed cells; new resolution or cell size: built.
     auto t = Clock::now();
-    const bool layoutChanged = !state.mesh || state.layout != layout;
+    const bool layoutChanged = state.current < 0 || state.layout != layout;
+    std::vector<int> newOf; // previous layout's cell -> its index now, -1 where changed
+    bool incremental = false;
+    int rewrittenCells = 0, droppedCells = 0; // new or changed now; gone or changed since
     if (layoutChanged) {
+        const LevelMesh* previous =
+            state.current >= 0 ? state.layouts[state.current].mesh.get() : nullptr;
+        incremental = previous && previous->resolution() == resolution &&
+                      previous->cellSize() == level.cellSize;
+        std::vector<int> kept;
+        if (incremental) {
+            kept = previous->unchangedCells(level);
+            newOf.assign(static_cast<std::size_t>(previous->cellCount()), -1);
+            for (std::size_t c = 0; c < kept.size(); ++c)
+                if (kept[c] >= 0)
+                    newOf[static_cast<std::size_t>(kept[c])] = static_cast<int>(c);
+            rewrittenCells = static_cast<int>(std::count(kept.begin(), kept.end(), -1));
+            droppedCells = static_cast<int>(std::count(newOf.begin(), newOf.end(), -1));
+        }
+        // A mesh no answer holds: the current one first (its diff is the smallest).
+        int slot = -1;
+        for (int pass = 0; pass < 2 && slot < 0; ++pass)
+            for (int i = 0; i < static_cast<int>(state.layouts.size()); ++i) {
+                const auto& m = state.layouts[i].mesh;
+                if ((pass == 0) != (i == state.current) || m.use_count() != 1 ||
+                    m->resolution() != resolution || m->cellSize() != level.cellSize)
+                    continue;
+                slot = i;
+                break;
+            }
+        auto tMesh = Clock::now();
+        if (slot >= 0) {
+            State::Layout& l = state.layouts[slot];
+            const std::vector<int> keptHere = l.mesh->update(level);
+            lighting->stages["mesh"] = msSince(tMesh);
+            tMesh = Clock::now();
+            l.scene->update(*l.mesh, keptHere);
+            lighting->stages["scene"] = msSince(tMesh);
+        } else {
+            State::Layout l;
+            l.mesh = std::make_shared<LevelMesh>(level, resolution);
+            lighting->stages["mesh"] = msSince(tMesh);
+            tMesh = Clock::now();
+            l.scene = std::make_unique<RayScene>(*l.mesh);
+            lighting->stages["scene"] = msSince(tMesh);
+            // Keep at most three: the current one, the one shown, one spare.
+            slot = static_cast<int>(state.layouts.size());
+            if (slot >= 3) {
+                for (int i = 0; i < slot; ++i)
+                    if (i != state.current) {
+                        slot = i;
+                        break;
+                    }
+                state.layouts[slot] = std::move(l);
+            } else {
+                state.layouts.push_back(std::move(l));
+            }
+        }
+        state.current = slot;
         state.layout = layout;
-        state.mesh = std::make_shared<LevelMesh>(level, resolution);
-        state.scene = std::make_unique<RayScene>(*state.mesh);
-        state.visibility = std::make_unique<CellVisibility>(state.mesh->grid());
-        state.lights.clear();
+        tMesh = Clock::now();
+        const LevelGrid& grid = state.layouts[slot].mesh->grid();
+        if (incremental)
+            state.visibility = std::make_unique<CellVisibility>(grid, *state.visibility, kept);
+        else
+            state.visibility = std::make_unique<CellVisibility>(grid);
+        lighting->stages["visibility"] = msSince(tMesh);
         state.solver.reset();
     } else {
         skipped.push_back("layout: unchanged, mesh and ray scene reused");
     }
-    const LevelMesh& mesh = *state.mesh;
-    lighting->mesh = state.mesh;
+    const State::Layout& current = state.layouts[state.current];
+    const LevelMesh& mesh = *current.mesh;
+    const RayScene& scene = *current.scene;
+    lighting->mesh = current.mesh;
     lighting->stages["layout"] = msSince(t);
 
     // Direct light, one light at a time on the cells it can reach; unchanged lights reuse
-    // their contribution.
+    // their contribution, also across a layout edit that none of their rays can see.
     t = Clock::now();
     std::vector<std::pair<Light, LightContribution>> contributions;
     int recomputed = 0, litCells = 0;
+    if (layoutChanged && !incremental)
+        state.lights.clear();
     for (const Light& light : level.lights) {
         auto it = std::find_if(state.lights.begin(), state.lights.end(),
                                [&](const auto& e) { return sameLight(e.first, light); });
-        if (it != state.lights.end()) {
+        bool reuse = it != state.lights.end();
+        if (reuse && layoutChanged)
+            reuse = carryOver(it->second, light, mesh.grid(), *state.visibility,
+                              mesh.cellSize(), newOf);
+        if (reuse) {
             contributions.push_back(std::move(*it));
             state.lights.erase(it);
         } else {
             const std::vector<int> cells =
                 cellsLitBy(light, mesh.grid(), *state.visibility, mesh.cellSize());
-            contributions.emplace_back(
-                light, computeLightContribution(mesh, *state.scene, light, cells));
+            contributions.emplace_back(light,
+                                       computeLightContribution(mesh, scene, light, cells));
             ++recomputed;
         }
         litCells += static_cast<int>(contributions.back().second.cells.size());
@@ -302,17 +423,21 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     if (!level.lights.empty() &&
         static_cast<std::size_t>(litCells) < level.lights.size() * cellCount)
         skipped.push_back("direct: cells no straight line reaches from a light");
-    Json plan = {{"layout", layoutChanged ? "rebuilt" : "reused"},
+    Json plan = {{"layout", !layoutChanged ? "reused" : (incremental ? "updated" : "rebuilt")},
                  {"direct",
                   {{"lights", level.lights.size()},
                    {"recomputed", recomputed},
                    {"cells_lit", litCells},
                    {"cells_total", level.lights.size() * cellCount}}},
                  {"probes", !level.objects.empty()}};
+    if (incremental)
+        plan["edit"] = {{"cells_rewritten", rewrittenCells},
+                        {"cells_dropped", droppedCells},
+                        {"visibility_recomputed", state.visibility->recomputed().size()}};
 
     if (settings.method == RelightMethod::Reference) {
         t = Clock::now();
-        TransferMatrix transfer(mesh, *state.scene);
+        TransferMatrix transfer(mesh, scene);
         lighting->stages["transfer"] = msSince(t);
         t = Clock::now();
         std::vector<Vec3> albedo;
@@ -355,7 +480,12 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         const bool single = state.solver->allGrey() && greyLights(level.lights);
         if (single)
             skipped.push_back("channels: grey albedo and grey lights, one channel computed");
-        MrtResult result = state.solver->relight(lighting->direct, single, !level.objects.empty());
+        std::vector<std::uint8_t> lit(cellCount, 0); // cells some light reaches
+        for (const auto& [light, contribution] : state.lights)
+            for (int c : contribution.cells)
+                lit[static_cast<std::size_t>(c)] = 1;
+        MrtResult result = state.solver->relight(lighting->direct, single, !level.objects.empty(),
+                                                 &lit, std::move(lighting->indirect));
         lighting->indirect = std::move(result.indirect);
         lighting->stages["project"] = result.timings.project;
         lighting->stages["propagate"] = result.timings.propagate;

@@ -54,7 +54,7 @@ Result<SurfacePoint> locateSurfacePoint(const LevelMesh& mesh, const Vec3& point
         const int faceCount = mesh.cellVertexCount(c) / perFace;
         for (int f = 0; f < faceCount; ++f) {
             const int base = mesh.cellFirstVertex(c) + f * perFace;
-            AxisRect rect = mesh.vertices()[static_cast<std::size_t>(base)].localPatch;
+            AxisRect rect = mesh.localPatch(static_cast<std::size_t>(base));
             rect.lo[0] = rect.lo[1] = 0;
             rect.hi[0] = rect.hi[1] = s;
             if (dot(rect.normal(), localNormal) < 1 - 1e-6)

@@ -52,15 +52,17 @@ namespace {
 /// The shadow-ray origin of a vertex: just off the surface and a little towards the patch
 /// centre, so a vertex on a crease does not start inside the neighbouring face (or the
 /// coincident wall of the next cell).
-Vec3 shadowOrigin(const LevelVertex& v, double eps) {
-    return v.position + v.normal * eps + (v.patch.center() - v.position) * 0.01;
+Vec3 shadowOrigin(const LevelMesh& mesh, std::size_t i, double eps) {
+    const LevelVertex& v = mesh.vertices()[i];
+    return v.position + v.normal * eps + (mesh.patch(i).center() - v.position) * 0.01;
 }
 
-/// One light at one vertex, with its shadow ray.
-Vec3 shadowedIrradiance(const Light& light, const LevelVertex& v, const RayScene& scene,
-                        double rMin, double eps) {
+/// One light at vertex i, with its shadow ray.
+Vec3 shadowedIrradiance(const Light& light, const LevelMesh& mesh, std::size_t i,
+                        const RayScene& scene, double rMin, double eps) {
+    const LevelVertex& v = mesh.vertices()[i];
     const Vec3 e = unshadowedIrradiance(light, v.position, v.normal, rMin);
-    if (e == Vec3{} || scene.occluded(shadowOrigin(v, eps), light.position, eps))
+    if (e == Vec3{} || scene.occluded(shadowOrigin(mesh, i, eps), light.position, eps))
         return {};
     return e;
 }
@@ -77,7 +79,7 @@ std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene&
         for (std::size_t i = begin; i < end; ++i) {
             Vec3 sum;
             for (const Light& light : lights)
-                sum += shadowedIrradiance(light, verts[i], scene, rMin, eps);
+                sum += shadowedIrradiance(light, mesh, i, scene, rMin, eps);
             direct[i] = sum;
         }
     });
@@ -99,7 +101,8 @@ LightContribution computeLightContribution(const LevelMesh& mesh, const RayScene
             const int first = mesh.cellFirstVertex(cells[c]);
             for (int i = 0; i < mesh.cellVertexCount(cells[c]); ++i)
                 out.values[offset[c] + i] =
-                    shadowedIrradiance(light, mesh.vertices()[first + i], scene, rMin, eps);
+                    shadowedIrradiance(light, mesh, static_cast<std::size_t>(first + i), scene,
+                                       rMin, eps);
         }
     });
     return out;

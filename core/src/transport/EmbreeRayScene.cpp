@@ -25,27 +25,64 @@ RayScene::RayScene(const LevelMesh& mesh) {
     m_scene = rtcNewScene(m_device);
     // Robust mode makes triangle tests watertight: a ray crossing exactly on the edge shared
     // by two triangles of a wall must not slip between them (it did, on grid-aligned rays).
-    rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
+    // Dynamic: a BVH per cell under a top-level tree, so an edit rebuilds only what changed.
+    rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+    rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_LOW);
+    update(mesh, std::vector<int>(static_cast<std::size_t>(mesh.cellCount()), -1));
+}
 
+unsigned RayScene::attachCell(const LevelMesh& mesh, int c) {
     const auto& verts = mesh.vertices();
     const auto& tris = mesh.triangles();
-    if (!tris.empty()) {
-        RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), verts.size()));
-        for (std::size_t i = 0; i < verts.size(); ++i)
-            for (int k = 0; k < 3; ++k)
-                vb[3 * i + k] = static_cast<float>(verts[i].position[k]);
-        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
-        for (std::size_t t = 0; t < tris.size(); ++t)
-            for (int k = 0; k < 3; ++k)
-                ib[3 * t + k] = tris[t][k];
-        rtcCommitGeometry(geom);
-        rtcAttachGeometry(m_scene, geom);
-        rtcReleaseGeometry(geom);
+    const int v0 = mesh.cellFirstVertex(c), nv = mesh.cellVertexCount(c);
+    const int t0 = mesh.cellFirstTriangle(c), nt = mesh.cellFirstTriangle(c + 1) - t0;
+    RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+        static_cast<std::size_t>(nv)));
+    for (int i = 0; i < nv; ++i)
+        for (int k = 0; k < 3; ++k)
+            vb[3 * i + k] = static_cast<float>(verts[static_cast<std::size_t>(v0 + i)].position[k]);
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+        static_cast<std::size_t>(nt)));
+    for (int t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k)
+            ib[3 * t + k] = tris[static_cast<std::size_t>(t0 + t)][k] - static_cast<unsigned>(v0);
+    rtcCommitGeometry(geom);
+    const unsigned id = rtcAttachGeometry(m_scene, geom);
+    rtcReleaseGeometry(geom);
+    return id;
+}
+
+void RayScene::update(const LevelMesh& mesh, const std::vector<int>& kept) {
+    const int n = mesh.cellCount();
+    MRT_CHECK(static_cast<int>(kept.size()) == n, "scene update: %zu cells kept, mesh has %d",
+              kept.size(), n);
+    std::vector<char> keep(m_geometryOfCell.size(), 0);
+    for (int c = 0; c < n; ++c)
+        if (kept[c] >= 0)
+            keep[static_cast<std::size_t>(kept[c])] = 1;
+    for (std::size_t old = 0; old < m_geometryOfCell.size(); ++old)
+        if (!keep[old]) {
+            rtcDetachGeometry(m_scene, m_geometryOfCell[old]);
+            m_cellOfGeometry[m_geometryOfCell[old]] = -1;
+        }
+    std::vector<unsigned> geometry(static_cast<std::size_t>(n));
+    for (int c = 0; c < n; ++c) {
+        const unsigned id = kept[c] >= 0 ? m_geometryOfCell[static_cast<std::size_t>(kept[c])]
+                                         : attachCell(mesh, c);
+        if (m_cellOfGeometry.size() <= id)
+            m_cellOfGeometry.resize(id + 1, -1);
+        m_cellOfGeometry[id] = c;
+        geometry[static_cast<std::size_t>(c)] = id;
     }
+    m_geometryOfCell = std::move(geometry);
+    m_firstTriangle.resize(static_cast<std::size_t>(n));
+    for (int c = 0; c < n; ++c)
+        m_firstTriangle[static_cast<std::size_t>(c)] =
+            static_cast<std::uint32_t>(mesh.cellFirstTriangle(c));
     rtcCommitScene(m_scene);
 }
 
@@ -117,7 +154,9 @@ std::optional<RayScene::Hit> RayScene::intersect(const ShadowRay& r) const {
     rtcIntersect1(m_scene, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
         return std::nullopt;
-    return Hit{rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v};
+    const int cell = m_cellOfGeometry[rh.hit.geomID];
+    return Hit{m_firstTriangle[static_cast<std::size_t>(cell)] + rh.hit.primID, rh.ray.tfar,
+               rh.hit.u, rh.hit.v};
 }
 
 } // namespace mrt

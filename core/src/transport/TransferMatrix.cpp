@@ -43,9 +43,8 @@ double unitHash(std::uint64_t key) {
 
 /// A point of stratum `k` (of side x side strata) of a patch, jittered by `key`, in world space.
 /// Strata and jitter live in the module frame, so a rotated level samples rotated points.
-Vec3 patchSample(const LevelVertex& v, const ModulePlacement& placement, int k, int side,
+Vec3 patchSample(const AxisRect& r, const ModulePlacement& placement, int k, int side,
                  std::uint64_t key) {
-    const AxisRect& r = v.localPatch;
     const double fa = ((k % side) + unitHash(2 * key)) / side;
     const double fb = ((k / side) + unitHash(2 * key + 1)) / side;
     const Vec3 local = r.point(r.lo[0] + fa * (r.hi[0] - r.lo[0]), r.lo[1] + fb * (r.hi[1] - r.lo[1]));
@@ -57,15 +56,17 @@ Vec3 patchSample(const LevelVertex& v, const ModulePlacement& placement, int k, 
 /// biased whole rows (a point that sees past a wall end counted for a quarter of the patch);
 /// per-pair jitter turns that bias into noise that averages out over the many j of a row.
 /// Rays always run from the lower index to the higher, so G stays exactly symmetric.
-void fillRays(const LevelVertex& vi, const LevelVertex& vj, const ModulePlacement& pi,
-              const ModulePlacement& pj, std::uint64_t i, std::uint64_t j, int side, double eps,
+void fillRays(const LevelMesh& mesh, std::uint64_t i, std::uint64_t j, int side, double eps,
               ShadowRay* rays) {
+    const LevelVertex &vi = mesh.vertices()[i], &vj = mesh.vertices()[j];
+    const ModulePlacement &pi = mesh.placement(vi.cell), &pj = mesh.placement(vj.cell);
+    const AxisRect &ri = mesh.localPatch(i), &rj = mesh.localPatch(j);
     const int count = side * side;
     const std::uint64_t pairKey = (i * 0x100000001b3ull) ^ (j + 0x9e3779b97f4a7c15ull);
     for (int k = 0; k < count; ++k) {
         const int kj = (k * 7 + 3) % count; // a fixed scramble: strata of j in another order
-        const Vec3 o = patchSample(vi, pi, k, side, pairKey * 64 + 2 * k) + vi.normal * eps;
-        const Vec3 t = patchSample(vj, pj, kj, side, pairKey * 64 + 2 * k + 1) + vj.normal * eps;
+        const Vec3 o = patchSample(ri, pi, k, side, pairKey * 64 + 2 * k) + vi.normal * eps;
+        const Vec3 t = patchSample(rj, pj, kj, side, pairKey * 64 + 2 * k + 1) + vj.normal * eps;
         const Vec3 d = t - o;
         const double len = length(d);
         for (int c = 0; c < 3; ++c) {
@@ -89,8 +90,11 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
     const std::size_t n = verts.size();
     MRT_CHECK(n < 0xffffffffu, "too many vertices: %zu", n);
     m_areas.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
+    std::vector<AxisRect> patches(n);
+    for (std::size_t i = 0; i < n; ++i) {
         m_areas[i] = verts[i].area;
+        patches[i] = mesh.patch(i);
+    }
 
     // Unordered cell pairs (a <= b) that can exchange light.
     const LevelGrid& grid = mesh.grid();
@@ -130,15 +134,15 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
                 const LevelVertex& vi = verts[i];
                 for (int j = (ca == cb ? i + 1 : ib0); j < ib1; ++j) {
                     const LevelVertex& vj = verts[j];
-                    double g = near ? areaFormFactor(vi.patch, vj.patch)
-                                    : areaFormFactorGauss(vi.patch, vj.patch);
+                    double g = near ? areaFormFactor(patches[i], patches[j])
+                                    : areaFormFactorGauss(patches[i], patches[j]);
                     if (g <= 0)
                         continue;
                     if (trace) {
                         const int side = near ? kNearStrata : kFarStrata;
                         const int count = side * side;
-                        fillRays(vi, vj, mesh.placement(ca), mesh.placement(cb), i, j, side, eps,
-                                 batch.data());
+                        fillRays(mesh, static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(j),
+                                 side, eps, batch.data());
                         scene->occluded(batch.data(), count, hit);
                         ++localTraced;
                         localRays += count;

@@ -101,8 +101,12 @@ public:
     /// `singleChannel` (allowed when allGrey() and the direct light is grey, r = g = b), only the
     /// first channel is computed and copied: exact, a third of the work. Without `keepState`
     /// the result has no coefficients and incoming fields (what only probes read).
+    /// `litCells` (optional, one flag per cell) marks the cells that may have direct light:
+    /// the others are known to be exactly zero and are not read. `storage` lends the result's
+    /// indirect vector (its capacity is reused: no fresh pages per relight).
     MrtResult relight(const std::vector<Vec3>& direct, bool singleChannel = false,
-                      bool keepState = true) const;
+                      bool keepState = true, const std::vector<std::uint8_t>* litCells = nullptr,
+                      std::vector<Vec3> storage = {}) const;
     /// True when every module variant has grey albedo (one operator for all channels).
     bool allGrey() const;
 

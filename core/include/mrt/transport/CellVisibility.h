@@ -15,19 +15,38 @@ enum class CellPairVisibility : std::uint8_t {
     Clear,   ///< no wall inside their bounding rectangle: the region is convex, nothing blocks
 };
 
-/// Cell-to-cell potential visibility of a level, computed on its grid.
+/// Cell-to-cell potential visibility of a level, computed on its grid. The relation is
+/// symmetric (a reversed line crosses the same sides), which is what lets an edit be
+/// followed locally: a cell's set changes only when it can see the edited position before
+/// or after the edit.
 class CellVisibility {
 public:
     explicit CellVisibility(const LevelGrid& grid);
+    /// The visibility of `grid` after a layout edit of the level `previous` was computed for:
+    /// `kept[c]` is cell c's index in the previous grid where the cell is unchanged, else -1
+    /// (LevelMesh::unchangedCells). Recomputes only the cells that can see a changed position.
+    CellVisibility(const LevelGrid& grid, const CellVisibility& previous,
+                   const std::vector<int>& kept);
 
     /// Cells that may see `cell` (itself included), in increasing index order.
     const std::vector<int>& potentiallyVisible(int cell) const { return m_visible[cell]; }
     /// Classification of a pair from potentiallyVisible (a cell with itself is Clear).
     CellPairVisibility classify(int a, int b) const;
+    /// After the edit constructor: the cells whose set was recomputed (they see a changed
+    /// position), increasing; every cell after the first constructor.
+    const std::vector<int>& recomputed() const { return m_recomputed; }
 
 private:
-    const LevelGrid& m_grid;
+    /// Mark in `seen` (one byte per position of `grid`) every position a straight line from
+    /// grid position (gx, gz) may reach; `reach` is scratch of the same size.
+    static void flood(const LevelGrid& grid, int gx, int gz, std::vector<std::uint8_t>& seen,
+                      std::vector<std::uint8_t>& reach);
+    /// Compute the sets of the listed cells.
+    void compute(const std::vector<int>& cells);
+
+    LevelGrid m_grid;
     std::vector<std::vector<int>> m_visible;
+    std::vector<int> m_recomputed;
 };
 
 } // namespace mrt

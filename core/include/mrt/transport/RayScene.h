@@ -23,10 +23,16 @@ struct ShadowRay {
 };
 
 /// Ray-traceable triangles of a level (Embree BVH). Both faces of a triangle block light:
-/// a wall is opaque from behind as well.
+/// a wall is opaque from behind as well. Each cell is its own Embree geometry in a two-level
+/// (dynamic) scene, so a layout edit rebuilds the BVHs of the cells it changed and the small
+/// tree above them, not the whole level.
 class RayScene {
 public:
     explicit RayScene(const LevelMesh& mesh);
+    /// Follow `mesh` after LevelMesh::update: `kept[c]` is the index cell c had in the mesh
+    /// this scene followed before, where its triangles are unchanged, else -1 (what update
+    /// returned). Not thread-safe against queries.
+    void update(const LevelMesh& mesh, const std::vector<int>& kept);
     ~RayScene();
     RayScene(const RayScene&) = delete;
     RayScene& operator=(const RayScene&) = delete;
@@ -47,8 +53,14 @@ public:
     std::optional<Hit> intersect(const ShadowRay& ray) const;
 
 private:
+    /// Attach cell c of `mesh` as a new geometry; returns its geometry ID.
+    unsigned attachCell(const LevelMesh& mesh, int c);
+
     RTCDeviceTy* m_device = nullptr;
     RTCSceneTy* m_scene = nullptr;
+    std::vector<unsigned> m_geometryOfCell;
+    std::vector<int> m_cellOfGeometry;       ///< by geometry ID; -1 for detached IDs
+    std::vector<std::uint32_t> m_firstTriangle; ///< by cell: LevelMesh::cellFirstTriangle
 };
 
 /// Offset that moves ray end points off their surface, relative to the cell size.
