@@ -436,7 +436,16 @@ int runBench(const BenchOptions& options) {
 
     // Edit latency on the 32x32 maze: from a command to relit vertex values through the
     // Relighter (what the editor and scripts use), against a full rebuild in the same run.
-    Csv latency("edit,median_ms,p10_ms,p90_ms,layout,direct_recomputed,channels");
+    // Each edit runs twice: answers dropped at once (a script), and the previous answer held
+    // while the next is computed (the editor shows one while its worker relights).
+    const std::vector<std::string> stageNames = {"mesh",      "scene",   "visibility",
+                                                 "direct",    "operators", "project",
+                                                 "propagate", "reconstruct"};
+    std::string latencyHeader = "edit,held,median_ms,p10_ms,p90_ms,speedup,layout,direct_recomputed,"
+                                "visibility_recomputed,channels";
+    for (const std::string& st : stageNames)
+        latencyHeader += "," + st + "_ms";
+    Csv latency(latencyHeader);
     std::ostringstream latencyMd;
     {
         auto maze = loadLevel(options.levelsDir + "/maze32.json");
@@ -444,50 +453,91 @@ int runBench(const BenchOptions& options) {
             return fail(kExitBadInput, maze.error());
         RelightSettings rs;
         rs.cacheDir = cacheDir;
-        auto time = [&](const char* name, const std::function<void(Level&)>& edit, int reps) {
+        const int reps = quick ? 3 : 11;
+        // A fresh Relighter each time: mesh, scene, every light and the solver.
+        std::vector<double> fullMs;
+        for (int r = 0; r < reps; ++r) {
+            Relighter fresh;
+            const auto t0 = Clock::now();
+            (void)fresh.relight(*maze, rs);
+            fullMs.push_back(msSince(t0));
+        }
+        const Spread full = spreadOf(fullMs);
+        auto time = [&](const char* name, const std::function<void(Level&, int)>& edit,
+                        bool held) {
             Relighter relighter;
             Level level = *maze;
-            if (auto warm = relighter.relight(level, rs); !warm)
+            auto shown = relighter.relight(level, rs);
+            if (!shown)
                 return;
             std::vector<double> ms;
+            std::map<std::string, std::vector<double>> stages;
             Json plan;
             for (int r = 0; r < reps; ++r) {
-                edit(level);
+                edit(level, r);
                 const auto t0 = Clock::now();
                 auto lit = relighter.relight(level, rs);
                 ms.push_back(msSince(t0));
-                if (lit)
-                    plan = (*lit)->plan;
+                if (!lit)
+                    continue;
+                plan = (*lit)->plan;
+                for (const std::string& st : stageNames)
+                    stages[st].push_back((*lit)->stages.value(st, 0.0));
+                if (held)
+                    shown = lit;
             }
             const Spread sp = spreadOf(ms);
-            latencyMd << "| " << name << " | " << fmt(sp.median) << " | "
-                      << plan.value("layout", std::string("?")) << " |\n";
-            latency.row(name, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
-                        plan.value("layout", std::string("?")),
+            const int visibility =
+                plan.contains("edit") ? plan["edit"].value("visibility_recomputed", 0) : 0;
+            latencyMd << "| " << name << " | " << (held ? "yes" : "no") << " | " << fmt(sp.median)
+                      << " | " << fmt(full.median / sp.median) << "x | "
+                      << plan.value("layout", std::string("?")) << " |";
+            std::string stageCols;
+            for (const std::string& st : stageNames) {
+                const double v = spreadOf(stages[st]).median;
+                stageCols += "," + fmt(v);
+                latencyMd << " " << fmt(v) << " |";
+            }
+            latencyMd << "\n";
+            latency.row(name, held ? 1 : 0, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
+                        fmt(full.median / sp.median), plan.value("layout", std::string("?")),
                         plan.contains("direct") ? plan["direct"].value("recomputed", 0) : 0,
-                        plan.value("channels", 3));
+                        visibility, plan.value("channels", 3), stageCols.substr(1));
         };
-        const int reps = quick ? 3 : 10;
-        time("nothing changed", [](Level&) {}, reps);
-        time("move a light", [](Level& l) { l.lights[0].position.x += 0.01; }, reps);
-        time("rotate a module", [](Level& l) {
-            Cell& c = l.cells[l.cells.size() / 2];
-            c.rotation = (c.rotation + 180) % 360;
-        }, reps);
-        {
-            // A fresh Relighter each time: mesh, scene, every light and the solver.
-            std::vector<double> ms;
-            for (int r = 0; r < reps; ++r) {
-                Relighter fresh;
-                const auto t0 = Clock::now();
-                (void)fresh.relight(*maze, rs);
-                ms.push_back(msSince(t0));
-            }
-            const Spread sp = spreadOf(ms);
-            latencyMd << "| full rebuild | " << fmt(sp.median) << " | rebuilt |\n";
-            latency.row("full rebuild", fmt(sp.median), fmt(sp.p10), fmt(sp.p90), "rebuilt",
-                        maze->lights.size(), 3);
+        for (bool held : {false, true}) {
+            time("nothing changed", [](Level&, int) {}, held);
+            time("move a light", [](Level& l, int) { l.lights[0].position.x += 0.01; }, held);
+            time("rotate a module", [](Level& l, int) {
+                Cell& c = l.cells[l.cells.size() / 2];
+                c.rotation = (c.rotation + 180) % 360;
+            }, held);
+            // Place a dead end off the maze's edge, then take it away again (undo).
+            Cell placed = maze->cells.front();
+            placed.x = -1;
+            placed.module = ModuleType::DeadEnd;
+            placed.rotation = 90;
+            time("place a module, undo", [&](Level& l, int r) {
+                if (r % 2 == 0)
+                    l.cells.push_back(placed);
+                else
+                    l.cells.pop_back();
+            }, held);
+            // Erase the middle cell (the cells after it move down one index), then put it back.
+            Cell erased;
+            time("erase a module, undo", [&](Level& l, int r) {
+                const auto at = l.cells.begin() + static_cast<long>(l.cells.size() / 2);
+                if (r % 2 == 0) {
+                    erased = *at;
+                    l.cells.erase(at);
+                } else {
+                    l.cells.insert(at, erased);
+                }
+            }, held);
         }
+        latencyMd << "| full rebuild | - | " << fmt(full.median) << " | 1x | rebuilt |\n";
+        latency.row("full rebuild", 0, fmt(full.median), fmt(full.p10), fmt(full.p90), 1,
+                    "rebuilt", maze->lights.size(), maze->cells.size(), 3,
+                    std::string(stageNames.size() - 1, ','));
         tick();
     }
 
@@ -581,7 +631,13 @@ int runBench(const BenchOptions& options) {
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
-       << "| edit | median ms | layout |\n| --- | --- | --- |\n"
+       << "Median of " << (quick ? 3 : 11)
+       << " edits; \"held\": the previous answer is still held (as the editor does), so the "
+          "Relighter updates another mesh than the one that answer shows. Stage columns are "
+          "medians in ms.\n\n"
+       << "| edit | held | median ms | vs full rebuild | layout | mesh | scene | visibility | "
+          "direct | operators | project | propagate | reconstruct |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
        << latencyMd.str();
     md << "\nTotal bench time " << fmt(msSince(start) / 1000) << " s.\n";
     if (Status s = writeFileAtomically(dir + "/summary.md", md.str()); !s)

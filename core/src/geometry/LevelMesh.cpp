@@ -160,7 +160,9 @@ std::vector<int> LevelMesh::update(const Level& level) {
                         t[t1 + i][k] = t[t0 + i][k] + shift;
         };
         for (int c = 0; c < newCount; ++c)
-            if (kept[c] >= 0 && m_cellFirst[c] <= oldFirst[kept[c]])
+            if (kept[c] >= 0 && m_cellFirst[c] <= oldFirst[kept[c]] &&
+                (kept[c] != c || m_cellFirst[c] != oldFirst[c] ||
+                 m_cellFirstTriangle[c] != oldFirstTriangle[c])) // else: nothing to move
                 slide(c);
         for (int c = newCount - 1; c >= 0; --c)
             if (kept[c] >= 0 && m_cellFirst[c] > oldFirst[kept[c]])
