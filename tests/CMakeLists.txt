@@ -1,6 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Module caches the test processes of one ctest run share (TestCache.h), emptied first by
+# the test_cache fixture so that no run reads what an older build wrote.
+set(MRT_TEST_CACHE_DIR ${CMAKE_BINARY_DIR}/test_cache)
+add_test(NAME test_cache.reset COMMAND ${CMAKE_COMMAND} -E rm -rf ${MRT_TEST_CACHE_DIR})
+set_tests_properties(test_cache.reset PROPERTIES FIXTURES_SETUP test_cache)
+
 # One executable per unit, each discovered test is one ctest entry.
 function(mrt_add_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
@@ -10,7 +16,9 @@ function(mrt_add_test name)
     MRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     MRT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "MRT_TEST_CACHE_DIR=${MRT_TEST_CACHE_DIR}"
+               FIXTURES_REQUIRED test_cache)
 endfunction()
 
 mrt_add_test(level_io_test)
@@ -64,7 +72,7 @@ foreach(script ${MRT_SCRIPTS})
            COMMAND mrt script --output-dir ${CMAKE_CURRENT_BINARY_DIR}/script_out/${script_name}
                    ${script})
   set_tests_properties(script.${script_name} PROPERTIES
-    ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/script_cache/${script_name})
+    ENVIRONMENT MRT_CACHE_DIR=${MRT_TEST_CACHE_DIR}/scripts FIXTURES_REQUIRED test_cache)
 endforeach()
 
 if(MRT_BUILD_EDITOR)

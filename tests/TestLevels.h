@@ -9,6 +9,7 @@
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
 #include "mrt/transport/TransferMatrix.h"
+#include "TestCache.h"
 
 #include <filesystem>
 #include <map>
@@ -19,25 +20,15 @@
 
 namespace mrt::test {
 
-/// A module cache in a temporary folder of this test program, one per resolution, removed
-/// when the program ends (the interface operators take about a second to build, so tests of
-/// one program share them).
+/// The module cache of the default settings at one resolution (TestCache.h: shared by the
+/// test processes of a ctest run).
 inline ModuleCache& sharedCache(int resolution) {
-    namespace fs = std::filesystem;
-    static const std::string root =
-        (fs::temp_directory_path() / ("mrt-test-cache-" + std::to_string(getpid()))).string();
     static std::map<int, std::unique_ptr<ModuleCache>> caches;
-    static const struct Cleanup {
-        ~Cleanup() {
-            std::error_code ec;
-            fs::remove_all(root, ec);
-        }
-    } cleanup;
     auto& cache = caches[resolution];
     if (!cache) {
         PrecomputeSettings s;
         s.resolution = resolution;
-        cache = std::make_unique<ModuleCache>(root + "/r" + std::to_string(resolution), s);
+        cache = std::make_unique<ModuleCache>(cacheDir("defaults-r" + std::to_string(resolution)), s);
     }
     return *cache;
 }

@@ -20,10 +20,7 @@ namespace {
 constexpr int kResolution = 5;
 
 std::string tempCacheDir(const char* name) {
-    const auto dir = fs::temp_directory_path() /
-                     ("mrt-solver-test-" + std::to_string(getpid()) + "-" + name);
-    fs::remove_all(dir);
-    return dir.string();
+    return test::cacheDir(std::string("solver-r5-") + name);
 }
 
 PrecomputeSettings settingsWithKMax(int kMax) {
@@ -87,7 +84,6 @@ TEST(MrtSolver, FullRankOnAPriorLightMatchesTheReference) {
         EXPECT_LT(relativeError(ref.mesh, mrt, ref.solution.indirect), 2e-5)
             << "rotation " << rotation;
     }
-    fs::remove_all(dir);
 }
 
 TEST(MrtSolver, HeldOutLightErrorIsTheBasisTruncationError) {
@@ -122,7 +118,6 @@ TEST(MrtSolver, HeldOutLightErrorIsTheBasisTruncationError) {
         EXPECT_GT(basisError, 1e-3); // k = 8 really truncates
         EXPECT_NEAR(levelError, basisError, 1e-4 * basisError + 1e-5) << "rotation " << rotation;
     }
-    fs::remove_all(dir);
 }
 
 TEST(MrtSolver, ErrorFallsWithKOnAHeldOutLight) {
@@ -139,5 +134,4 @@ TEST(MrtSolver, ErrorFallsWithKOnAHeldOutLight) {
         previous = e.relRmse;
     }
     EXPECT_LT(previous, 0.01);
-    fs::remove_all(dir);
 }

@@ -26,19 +26,12 @@ namespace {
 const Vec3 kNormals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
 ModuleCache& cacheFor(int resolution) {
-    static const std::string dir =
-        (fs::temp_directory_path() / ("mrt-probe-accuracy-test-" + std::to_string(getpid())))
-            .string();
     static std::map<int, std::unique_ptr<ModuleCache>> caches;
-    static const struct Cleanup {
-        Cleanup() { fs::remove_all(dir); }
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
     auto& c = caches[resolution];
     if (!c) {
         PrecomputeSettings s;
         s.resolution = resolution;
-        c = std::make_unique<ModuleCache>(dir, s);
+        c = std::make_unique<ModuleCache>(test::cacheDir("defaults-r" + std::to_string(resolution)), s);
     }
     return *c;
 }

@@ -1,7 +1,9 @@
 // Probe operators (ProbeOperators.h): what a probe sees of its module and through its
 // openings covers the whole sphere exactly once, and the operators go through the cache
 // like the rest.
+#include "TestCache.h"
 #include "mrt/precompute/ProbeOperators.h"
+#include "TestCache.h"
 #include "mrt/runtime/SphericalHarmonics.h"
 
 #include <gtest/gtest.h>
@@ -26,9 +28,8 @@ std::string tempDir(const char* name) {
 
 /// One cache (interface operators take a second) for the whole program.
 ModuleCache& sharedCache() {
-    static const std::string dir = tempDir("shared");
+    static const std::string dir = test::cacheDir("defaults-r4");
     static ModuleCache cache = [] {
-        fs::remove_all(dir);
         PrecomputeSettings s;
         s.resolution = kResolution;
         return ModuleCache(dir, s);

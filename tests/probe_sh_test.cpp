@@ -96,9 +96,11 @@ TEST(ProbeSh, RgbMatchesPerChannel) {
     addRadiance(rgb, d, {1, 2, 0}, 0.1);
     addRadiance(r, d, 1, 0.1);
     addRadiance(g, d, 2, 0.1);
+    // The same sums in another order (the compiler may fuse multiply-adds differently): equal
+    // to a few rounding errors of the terms (each at most 0.1 x 0.3), not bit for bit.
     for (const Vec3& n : testNormals()) {
-        EXPECT_DOUBLE_EQ(shIrradiance(rgb, n).x, shIrradiance(r, n));
-        EXPECT_DOUBLE_EQ(shIrradiance(rgb, n).y, shIrradiance(g, n));
+        EXPECT_NEAR(shIrradiance(rgb, n).x, shIrradiance(r, n), 1e-14);
+        EXPECT_NEAR(shIrradiance(rgb, n).y, shIrradiance(g, n), 1e-14);
         EXPECT_EQ(shIrradiance(rgb, n).z, 0.0);
     }
 }

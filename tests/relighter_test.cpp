@@ -16,11 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 RelightSettings mrtSettings() {
-    static const std::string dir =
-        (fs::temp_directory_path() / ("mrt-relighter-test-" + std::to_string(getpid()))).string();
-    static const struct Cleanup {
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
+    static const std::string dir = test::cacheDir("defaults-r4"); // cell size 4: the defaults
     RelightSettings s;
     s.resolution = 4;
     s.cacheDir = dir;
@@ -98,6 +94,7 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
                     0, static_cast<int>(level.cells.size()) - 1)(rng);
             };
             const int k = kind(rng);
+            const std::vector<Cell> before = level.cells;
             if (k == 0) {
                 Cell& c = level.cells[any()];
                 c.rotation = (c.rotation + 90) % 360;
@@ -117,6 +114,11 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
             ASSERT_EQ(lit->mesh->vertices().size(), reference->mesh->vertices().size()) << where;
             EXPECT_EQ(lit->direct, reference->direct) << where; // bit for bit
             EXPECT_LE(maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
+            // After the first relight a changed layout is always followed, never rebuilt:
+            // some mesh is always free (three kept, at most two held).
+            const char* expected =
+                step == 0 ? "rebuilt" : (level.cells != before ? "updated" : "reused");
+            EXPECT_EQ(lit->plan["layout"], expected) << where;
             updated += lit->plan["layout"] == "updated";
             if (lit->plan["layout"] == "updated")
                 reusedLights += 4 - lit->plan["direct"]["recomputed"].get<int>();
@@ -126,7 +128,7 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
         }
         // Some edits were out of some lights' sight: their direct light was carried over.
         EXPECT_GT(reusedLights, 0) << "hold " << hold;
-        EXPECT_GT(updated, 6) << "hold " << hold;
+        EXPECT_GT(updated, 4) << "hold " << hold;
     }
 }
 

@@ -36,17 +36,12 @@ ModuleCache& cacheFor(int resolution, int samples = PriorSettings{}.samples, int
     struct Entry {
         std::string dir;
         std::unique_ptr<ModuleCache> cache;
-        ~Entry() { fs::remove_all(dir); }
     };
     static std::map<std::tuple<int, int, int>, Entry> caches;
     Entry& e = caches[{resolution, samples, kMax}];
     if (!e.cache) {
-        e.dir = (fs::temp_directory_path() /
-                 ("mrt-stability-numerics-" + std::to_string(getpid()) + "-r" +
-                  std::to_string(resolution) + "-s" + std::to_string(samples) + "-k" +
-                  std::to_string(kMax)))
-                    .string();
-        fs::remove_all(e.dir);
+        e.dir = test::cacheDir("numerics-r" + std::to_string(resolution) + "-s" +
+                               std::to_string(samples) + "-k" + std::to_string(kMax));
         PrecomputeSettings s;
         s.resolution = resolution;
         s.prior.samples = samples;

@@ -131,9 +131,7 @@ void TransferMatrix::build(const LevelMesh& mesh, const RayScene* scene) {
             const int ia0 = mesh.cellFirstVertex(ca), ia1 = ia0 + mesh.cellVertexCount(ca);
             const int ib0 = mesh.cellFirstVertex(cb), ib1 = ib0 + mesh.cellVertexCount(cb);
             for (int i = ia0; i < ia1; ++i) {
-                const LevelVertex& vi = verts[i];
                 for (int j = (ca == cb ? i + 1 : ib0); j < ib1; ++j) {
-                    const LevelVertex& vj = verts[j];
                     double g = near ? areaFormFactor(patches[i], patches[j])
                                     : areaFormFactorGauss(patches[i], patches[j]);
                     if (g <= 0)
