@@ -60,6 +60,7 @@ mrt_add_test(stability_numerics_test)
 mrt_add_test(random_levels_test)
 mrt_add_test(stability_limits_test)
 add_dependencies(stability_limits_test mrt)
+target_compile_definitions(stability_limits_test PRIVATE MRT_WITH_RENDER=$<BOOL:${MRT_BUILD_EDITOR}>)
 mrt_add_test(stability_cache_cli_test)
 add_dependencies(stability_cache_cli_test mrt)
 

@@ -79,6 +79,33 @@ TEST(LevelWarnings, ALightBehindTheNeighboursWallIsInIt) {
     EXPECT_EQ(k[2], WarningKind::LightInWall);
 }
 
+TEST(LevelWarnings, ALightOnTheOuterFaceOfTheLevelsEdgeWallIsInIt) {
+    // A dead end turned 180 (open south) alone: its east wall is the level's edge at x = 4.
+    // A light exactly on that plane (or a hair outside it) rounds to the empty cell (1, 0);
+    // it sits in the wall of (0, 0), not outside every cell. (The random-level sweep met one:
+    // a spot light at x = 4.0 on a clang build, rel_rmse 2.0 against the reference.)
+    Level level;
+    level.cells = {cell(0, 0, ModuleType::DeadEnd, 180)};
+    level.lights.push_back(test::pointLight({4.0, 1.9, 1.3}, {1, 1, 1}));
+    level.lights.push_back(test::pointLight({4.0 + 1e-9, 1.9, 1.3}, {1, 1, 1}));
+    level.lights.push_back(test::pointLight({4.5, 1.9, 1.3}, {1, 1, 1})); // really outside
+    int inWall = 0, outside = 0;
+    for (const LevelWarning& w : levelWarnings(level)) {
+        if (w.kind == WarningKind::LightInWall) {
+            ++inWall;
+            EXPECT_EQ(w.side, Side::East);
+            EXPECT_EQ(w.cellX, 0);
+            EXPECT_LT(w.index, 2);
+        }
+        if (w.kind == WarningKind::LightOutside) {
+            ++outside;
+            EXPECT_EQ(w.index, 2);
+        }
+    }
+    EXPECT_EQ(inWall, 2);
+    EXPECT_EQ(outside, 1);
+}
+
 TEST(LevelWarnings, ObjectsOutsideTheLevel) {
     Level level = test::closedRoom(0.5);
     Object inside, outside, above;

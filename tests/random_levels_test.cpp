@@ -186,8 +186,9 @@ void runLayouts(std::uint32_t firstSeed, int count) {
         // The subset bounds MRT's accuracy for regular placements: a light on a surface, edge
         // or corner (within 1 % of the cell, the editor warns) makes a clamped spike whose
         // lit / shadowed vertices depend on round-off (a clang -O1 build measured rel_rmse 2.0
-        // on seed 3240, gcc -O3 0.3); those are bounded on every layout above and by
-        // StabilityNumerics.LightsOnSurfacesVerticesInterfacesAndCorners.
+        // on its seed 3240: a spot light exactly on the level's outer east wall, which the
+        // warnings then called "outside"; gcc -O3 0.3); those are bounded on every layout above
+        // and by StabilityNumerics.LightsOnSurfacesVerticesInterfacesAndCorners.
         bool singularLight = false;
         for (const LevelWarning& w : levelWarnings(g.level))
             singularLight = singularLight || w.kind == WarningKind::LightInWall;

@@ -307,7 +307,8 @@ TEST(StabilityLimits, A64By64MazeLoadsRelightsAndRenders) {
     // part of the maze is lit.
     EXPECT_GT(lit, 0.1 * static_cast<double>(r.indirect.size()));
     // It renders headless (when the editor, hence `mrt render`, is built): a PNG comes out.
-    if (runMrt("render --help").exitCode == 0) {
+    // (`mrt render --help` answers 0 in every build: the top-level help.)
+    if (MRT_WITH_RENDER) {
         const std::string png = tempPath("maze64.png");
         const std::string cmd = "MRT_CACHE_DIR='" + tempPath("render-cache") + "' " +
                                 std::string(MRT_BIN_DIR) + "/mrt render '" + path + "' -o '" +

@@ -22,6 +22,11 @@ packages=(
     libimgui-dev libglfw3-dev libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
     glslang-tools libglm-dev libstb-dev xvfb xauth x11-apps imagemagick xdotool
 )
+# MRT_ASAN=1 tools/bootstrap.sh test: the sanitizer and fuzzing pass builds with clang
+# (libFuzzer lives in its runtime library).
+if [ "$mode" = test ] && [ "${MRT_ASAN:-0}" = 1 ]; then
+    packages+=(clang-14 libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -47,20 +52,13 @@ run) exec build/bin/mrt-editor levels/default.json ;;
 test)
     status=0
     ctest --test-dir build --output-on-failure -j "$jobs" || status=$?
-    # The suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan, -O1,
-    # no editor: the Vulkan driver is not instrumented). With clang installed it is the clang
-    # build and adds the fuzz smoke runs (fuzz.*); otherwise g++ without them. MRT_ASAN=1
-    # turns it on (it doubles the suite's time, past what CI allows). See README "Stability".
+    # MRT_ASAN=1: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer, with the
+    # libFuzzer targets' smoke runs (fuzz.*): clang, -O1, build-asan/, no editor (the Vulkan
+    # driver is not instrumented). Opt-in: it takes about 20 min here, more than CI's budget
+    # leaves room for (README "Stability").
     if [ "${MRT_ASAN:-0}" = 1 ]; then
-        asan=(-DMRT_SANITIZE=ON)
-        for cxx in clang++-14 clang++; do
-            if command -v "$cxx" >/dev/null; then
-                asan=(-DCMAKE_CXX_COMPILER="$cxx" -DMRT_FUZZ=ON)
-                break
-            fi
-        done
         cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
-            -DMRT_BUILD_EDITOR=OFF "${asan[@]}"
+            -DMRT_BUILD_EDITOR=OFF -DCMAKE_CXX_COMPILER=clang++-14 -DMRT_FUZZ=ON
         cmake --build build-asan -j "$jobs"
         UBSAN_OPTIONS="suppressions=$PWD/cmake/ubsan.supp:print_stacktrace=1" \
             ctest --test-dir build-asan --output-on-failure -j "$jobs" || status=$?

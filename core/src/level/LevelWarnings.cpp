@@ -62,8 +62,20 @@ std::vector<LevelWarning> levelWarnings(const Level& level) {
     const double margin = kLightSurfaceMargin * s;
     for (std::size_t i = 0; i < level.lights.size(); ++i) {
         const Vec3& p = level.lights[i].position;
-        const int x = cellCoordinate(p.x, s), z = cellCoordinate(p.z, s);
-        const int c = grid.cellAt(x, z);
+        int x = cellCoordinate(p.x, s), z = cellCoordinate(p.z, s);
+        int c = grid.cellAt(x, z);
+        // A light on (or within the margin outside) the boundary of a cell whose square the
+        // rounding put it next to belongs to that cell: on its outer wall, not outside.
+        for (int dz = -1; dz <= 1 && c < 0; ++dz)
+            for (int dx = -1; dx <= 1 && c < 0; ++dx) {
+                const int n = grid.cellAt(x + dx, z + dz);
+                if (n >= 0 && p.x >= (x + dx) * s - margin && p.x <= (x + dx + 1) * s + margin &&
+                    p.z >= (z + dz) * s - margin && p.z <= (z + dz + 1) * s + margin) {
+                    c = n;
+                    x += dx;
+                    z += dz;
+                }
+            }
         const std::string name = "light " + std::to_string(i) + " at " + exactText(p);
         LevelWarning w;
         w.index = static_cast<int>(i);
