@@ -18,6 +18,7 @@
 
 #include "mrt/level/LevelFiles.h"
 #include "mrt/level/LevelIO.h"
+#include "mrt/util/ParallelFor.h"
 
 #define GLFW_INCLUDE_NONE
 #define GLFW_INCLUDE_VULKAN
@@ -32,12 +33,28 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 
 namespace mrt::editor {
 
 namespace {
+
+/// The solver's worker threads for a renderer on `context`. With lavapipe on 2 cores, the
+/// bench (maze16, 4 lights, a light moving every frame, GI on the worker; runs alternated)
+/// gave 29.6 / 28.1 / 28.6 fps with 1 solver thread and 27.5 / 25.8 / 25.8 with 2. One
+/// thread also relit faster (3.8-4.3 ms against 4.5-7.5): with two, the solver's threads and
+/// lavapipe's took turns on the same cores.
+void chooseSolverThreads(const render::VulkanContext& context, int requested) {
+    if (requested > 0)
+        setWorkerThreadCount(requested);
+    else if (context.rasterizesOnCpu())
+        setWorkerThreadCount(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2));
+    else
+        setWorkerThreadCount(0);
+}
+
 
 using Clock = std::chrono::steady_clock;
 
@@ -782,6 +799,7 @@ int EditorApp::run() {
         return surface;
     };
     m_context = std::make_unique<render::VulkanContext>(co);
+    chooseSolverThreads(*m_context, m_options.solverThreads);
     m_target = std::make_unique<render::SwapchainTarget>(*m_context, [this] {
         int w = 0, h = 0;
         glfwGetFramebufferSize(m_window, &w, &h);
@@ -870,9 +888,9 @@ void printBench(const char* where, const Level& level, int frames, unsigned w, u
     for (double s : shadows)
         shadowMean += s / std::max<std::size_t>(1, shadows.size());
     std::printf("bench %s: %d frames of %s (%zu cells, %zu lights, light 0 moving every frame), "
-                "%ux%u on %s\n",
+                "%ux%u on %s, %d solver threads\n",
                 where, frames, level.name.c_str(), level.cells.size(), level.lights.size(), w, h,
-                device.c_str());
+                device.c_str(), workerThreadCount());
     std::printf("  GI (%s)   median %8.2f ms  p95 %8.2f ms\n",
                 sync ? "in frame" : "worker, per relight", g.median, g.p95);
     std::printf(
@@ -955,6 +973,7 @@ int EditorApp::runOffscreenBenchmark() {
     render::VulkanContextOptions co;
     co.validation = m_options.validation;
     render::VulkanContext context(co);
+    chooseSolverThreads(context, m_options.solverThreads);
     render::OffscreenTarget target(context, unsigned(m_options.width), unsigned(m_options.height));
     render::RendererOptions ro;
     ro.shadowMapSize = m_options.shadowMapSize;

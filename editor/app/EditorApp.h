@@ -47,6 +47,9 @@ struct EditorOptions {
     render::ViewMode view = render::ViewMode::Full; ///< the view mode to start in
     std::string uiMapPath; ///< write widget positions here each frame (GUI tests)
     double autosaveSeconds = 120; ///< an edited level is autosaved this often
+    /// Solver worker threads; 0: all cores, or half of them when the renderer rasterizes on
+    /// the CPU (lavapipe), where both threads fought lavapipe's own for 2 cores.
+    int solverThreads = 0;
 };
 
 /// The mrt-editor application: window, renderer, ImGui panels, tools, files, live relight.

@@ -1,7 +1,6 @@
 // mrt-editor: the level editor. Parses arguments and hands off to EditorApp.
 #include "EditorApp.h"
 
-#include "mrt/util/ParallelFor.h"
 
 #include <CLI/CLI.hpp>
 
@@ -37,12 +36,14 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.1, 86400.0))
         ->capture_default_str();
     int threads = 0;
-    app.add_option("--threads", threads, "Worker threads of the solver (default: all cores)")
+    app.add_option("--threads", threads,
+                   "Worker threads of the solver (default: all cores; half of them when the "
+                   "renderer rasterizes on the CPU)")
         ->check(CLI::NonNegativeNumber);
     CLI11_PARSE(app, argc, argv);
     options.benchSync = !async;
     options.view = *mrt::render::viewModeFromName(view);
-    mrt::setWorkerThreadCount(threads);
+    options.solverThreads = threads;
     mrt::editor::EditorApp editor(std::move(options));
     return editor.run();
 }

@@ -143,6 +143,7 @@ VulkanContext::VulkanContext(const VulkanContextOptions& options) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(m_physicalDevice, &props);
     m_deviceName = props.deviceName;
+    m_cpuDevice = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     vkGetPhysicalDeviceMemoryProperties(m_physicalDevice, &m_memory);
 
     const float priority = 1.0f;

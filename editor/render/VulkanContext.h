@@ -35,6 +35,9 @@ public:
     VkSurfaceKHR surface() const { return m_surface; }
     /// Device name ("llvmpipe (LLVM 15.0.6, 256 bits)").
     const std::string& deviceName() const { return m_deviceName; }
+    /// True for a software rasterizer (lavapipe): rendering then competes with the solver for
+    /// the same cores.
+    bool rasterizesOnCpu() const { return m_cpuDevice; }
     /// Validation warnings and errors seen so far (0 without a debug messenger).
     int validationMessageCount() const { return m_messages.load(); }
     /// True when a debug messenger is installed (validation active and debug utils present).
@@ -60,6 +63,7 @@ private:
     VkCommandPool m_commandPool = VK_NULL_HANDLE;
     VkPhysicalDeviceMemoryProperties m_memory{};
     std::string m_deviceName;
+    bool m_cpuDevice = false;
     std::atomic<int> m_messages{0};
 };
 
