@@ -102,13 +102,13 @@ std::vector<int> LevelMesh::update(const Level& level) {
     // number of vertices and triangles as before; new cells come after the old ones.
     bool inPlace = newCount >= oldCount;
     for (int c = 0; c < newCount && inPlace; ++c) {
-        if (kept[c] == c)
-            continue;
-        if (kept[c] >= 0 || c >= oldCount) {
-            inPlace = kept[c] < 0; // a kept cell that moved forces the general path
+        if (kept[c] == c || (kept[c] < 0 && c >= oldCount))
+            continue; // stays where it is, or is appended
+        if (kept[c] >= 0) {
+            inPlace = false; // a kept cell that moved index
             continue;
         }
-        const ModuleMesh& mesh = moduleMesh(level.cells[c].module);
+        const ModuleMesh& mesh = moduleMesh(level.cells[c].module); // rewritten in place?
         inPlace = static_cast<int>(mesh.vertices().size()) == cellVertexCount(c) &&
                   static_cast<int>(mesh.triangles().size()) ==
                       m_cellFirstTriangle[c + 1] - m_cellFirstTriangle[c];
