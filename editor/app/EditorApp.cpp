@@ -377,6 +377,17 @@ void EditorApp::markPoint(const std::string& name, float x, float y) {
         m_uiMap[name] = {x, y};
 }
 
+void EditorApp::coverWithWindow() {
+    // Inside by a pixel on every side: the window's edge pixels may be partly covered.
+    const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+    const ImVec2 lo = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    const int x0 = int(std::ceil(lo.x * scale.x)) + 1, y0 = int(std::ceil(lo.y * scale.y)) + 1;
+    const int x1 = int(std::floor((lo.x + size.x) * scale.x)) - 1;
+    const int y1 = int(std::floor((lo.y + size.y) * scale.y)) - 1;
+    if (x1 > x0 && y1 > y0)
+        m_covered.push_back({x0, y0, x1 - x0, y1 - y0});
+}
+
 void EditorApp::writeUiMap() {
     if (m_options.uiMapPath.empty())
         return;
@@ -412,6 +423,7 @@ render::RenderScene EditorApp::scene() const {
     s.selectedCell = m_selectedCell ? level().findCell(m_selectedCell->x, m_selectedCell->z) : -1;
     s.selectedLight = m_selectedLight;
     s.selectedObject = m_selectedObject;
+    s.covered = m_covered;
     double mx = 0, my = 0;
     if (m_window && !ImGui::GetIO().WantCaptureMouse) {
         glfwGetCursorPos(m_window, &mx, &my);
@@ -696,6 +708,7 @@ void EditorApp::drawRecoveryPrompt() {
 }
 
 void EditorApp::drawUi() {
+    m_covered.clear();
     static MainMenu menu;
     static PalettePanel palette;
     static MapPanel map;
@@ -814,6 +827,8 @@ int EditorApp::run() {
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = nullptr;
     ImGui::StyleColorsDark();
+    // Opaque panels: the 3D view under them is not shaded at all (coverWithWindow).
+    ImGui::GetStyle().Colors[ImGuiCol_WindowBg].w = 1.0f;
     // Our key callback first: ImGui's backend chains to it.
     glfwSetWindowUserPointer(m_window, this);
     glfwSetKeyCallback(m_window, &EditorApp::onKey);

@@ -143,6 +143,9 @@ public:
     void markItem(const std::string& name);
     /// Record a point (screen pixels) under `name` for the UI map.
     void markPoint(const std::string& name, float x, float y);
+    /// The current ImGui window (between Begin and End) is opaque: the renderer does not
+    /// shade the level under it this frame.
+    void coverWithWindow();
 
 private:
     int runBenchmark();
@@ -210,6 +213,7 @@ private:
     double m_fps = 0, m_renderMs = 0;
     std::deque<double> m_frameTimes;
     std::map<std::string, std::pair<float, float>> m_uiMap;
+    std::vector<render::PixelRect> m_covered; ///< this frame's opaque windows, framebuffer px
     /// Key presses since the last frame, from GLFW's callback: ImGui 1.86 polls key state
     /// once a frame and loses a press released within it (scripted input, fast typists).
     struct KeyPress {

@@ -29,6 +29,7 @@ void GiPanel::draw(EditorApp& app) {
         ImGui::End();
         return;
     }
+    app.coverWithWindow();
     const RelightSettings s = app.relightSettings();
     int method = int(s.method);
     if (ImGui::Combo("method", &method, "reference\0mrt\0"))

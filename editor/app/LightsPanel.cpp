@@ -32,6 +32,7 @@ void LightsPanel::draw(EditorApp& app) {
         ImGui::End();
         return;
     }
+    app.coverWithWindow();
     if (ImGui::Button("Add point light"))
         app.addLight(LightType::Point);
     app.markItem("add_point_light");

@@ -11,6 +11,7 @@ namespace mrt::editor {
 void MainMenu::draw(EditorApp& app) {
     if (!ImGui::BeginMainMenuBar())
         return;
+    app.coverWithWindow();
     if (ImGui::BeginMenu("File")) {
         if (ImGui::MenuItem("New", "Ctrl+N"))
             app.guardUnsaved([&app] { app.newLevel(); });

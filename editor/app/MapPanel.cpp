@@ -19,6 +19,7 @@ void MapPanel::draw(EditorApp& app) {
         ImGui::End();
         return;
     }
+    app.coverWithWindow();
     const Level& level = app.level();
     const float s = float(level.cellSize);
     const ImVec2 origin = ImGui::GetCursorScreenPos();

@@ -16,6 +16,7 @@ void ObjectsPanel::draw(EditorApp& app) {
         ImGui::End();
         return;
     }
+    app.coverWithWindow();
     const Level& level = app.level();
     if (ImGui::Button("Add sphere")) {
         Object o;

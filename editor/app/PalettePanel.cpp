@@ -42,6 +42,7 @@ void PalettePanel::draw(EditorApp& app) {
         ImGui::End();
         return;
     }
+    app.coverWithWindow();
     const float size = 38.0f;
     for (int i = 0; i < kModuleTypeCount; ++i) {
         const ModuleType type = kAllModuleTypes[i];

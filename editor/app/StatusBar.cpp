@@ -18,6 +18,7 @@ void StatusBar::draw(EditorApp& app) {
         ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
     ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 2));
     if (ImGui::Begin("##status", nullptr, flags)) {
+        app.coverWithWindow();
         const std::string name = app.filePath().empty()
                                      ? "untitled"
                                      : std::filesystem::path(app.filePath()).filename().string();

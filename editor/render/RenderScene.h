@@ -11,6 +11,11 @@
 
 namespace mrt::render {
 
+/// A rectangle of framebuffer pixels: x, y from the top left.
+struct PixelRect {
+    int x = 0, y = 0, width = 0, height = 0;
+};
+
 /// Everything one frame shows: the level being edited (drawn as it is now), the newest
 /// relight (possibly of an older snapshot), the camera and the view options.
 struct RenderScene {
@@ -28,6 +33,9 @@ struct RenderScene {
     bool showGizmos = true;
     /// Extra overlay lines in world space (tool previews), display-referred colours.
     std::vector<ColorVertex> extraLines;
+    /// Framebuffer rectangles that opaque UI panels cover this frame: the level is not
+    /// shaded there (on a CPU rasterizer the panels hide a third of the pixels).
+    std::vector<PixelRect> covered;
 };
 
 } // namespace mrt::render

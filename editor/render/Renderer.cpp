@@ -10,6 +10,7 @@
 #include "mrt/transport/DirectLight.h"
 #include "mrt/util/Check.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -369,6 +370,15 @@ void Renderer::prepare(const RenderScene& scene, VkExtent2D extent) {
     m_level = scene.level;
     m_view = scene.view;
     m_stats = RenderStats{};
+    m_covered.clear();
+    for (const PixelRect& r : scene.covered) {
+        const int x0 = std::max(r.x, 0), y0 = std::max(r.y, 0);
+        const int x1 = std::min(r.x + r.width, int(extent.width));
+        const int y1 = std::min(r.y + r.height, int(extent.height));
+        if (x1 > x0 && y1 > y0)
+            m_covered.push_back(
+                {{{x0, y0}, {std::uint32_t(x1 - x0), std::uint32_t(y1 - y0)}}, 0, 1});
+    }
     if (m_queries && m_queriesWritten) {
         std::uint64_t t[3] = {};
         if (vkGetQueryPoolResults(m_context.device(), m_queries, 0, 3, sizeof t, t,
@@ -611,6 +621,14 @@ void Renderer::record(VkCommandBuffer cmd, VkFramebuffer framebuffer, VkExtent2D
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     const VkDeviceSize zero = 0;
+    if (!m_covered.empty()) {
+        // Depth 0 (the near plane) where opaque panels cover the view: every level fragment
+        // there fails the depth test before it is shaded, and the panels hide the spot anyway.
+        VkClearAttachment near{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {}};
+        near.clearValue.depthStencil = {0.0f, 0};
+        vkCmdClearAttachments(cmd, 1, &near, static_cast<std::uint32_t>(m_covered.size()),
+                              m_covered.data());
+    }
     if (indexCount > 0 && m_atlasLayoutReady) {
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_levelLayout, 0, 1, &m_set,
                                 0, nullptr);

@@ -92,6 +92,7 @@ private:
     VkPipeline m_levelPipelines[kViewModeCount] = {};  ///< per ViewMode, created on first use
     VkPipeline m_objectPipelines[kViewModeCount] = {}; ///< spheres, per ViewMode, on first use
     ViewMode m_view = ViewMode::Full;
+    std::vector<VkClearRect> m_covered; ///< scene.covered clipped to the framebuffer
     VkPipeline m_linesDepth = VK_NULL_HANDLE;
     VkPipeline m_linesFront = VK_NULL_HANDLE;
     VkPipeline m_trisScreen = VK_NULL_HANDLE;
