@@ -87,7 +87,7 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
                                                     {10.0 + i, 10, 12}));
         Relighter live;
         std::vector<std::shared_ptr<const LevelLighting>> held;
-        int reusedLights = 0, updated = 0;
+        int reusedLights = 0, updated = 0, partial = 0;
         for (int step = 0; step < 12; ++step) {
             auto any = [&] {
                 return std::uniform_int_distribution<int>(
@@ -120,14 +120,21 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
                 step == 0 ? "rebuilt" : (level.cells != before ? "updated" : "reused");
             EXPECT_EQ(lit->plan["layout"], expected) << where;
             updated += lit->plan["layout"] == "updated";
-            if (lit->plan["layout"] == "updated")
-                reusedLights += 4 - lit->plan["direct"]["recomputed"].get<int>();
+            const Json& direct = lit->plan["direct"];
+            if (lit->plan["layout"] == "updated") {
+                reusedLights += 4 - direct["recomputed"].get<int>() - direct["updated"].get<int>();
+                // A light near the edit recomputed only some of its cells.
+                partial += direct["updated"].get<int>() > 0 &&
+                           direct["cells_computed"].get<int>() < direct["cells_lit"].get<int>();
+            }
             held.push_back(lit);
             while (static_cast<int>(held.size()) > hold)
                 held.erase(held.begin());
         }
-        // Some edits were out of some lights' sight: their direct light was carried over.
+        // Some edits were out of some lights' sight: their direct light was carried over;
+        // near others, cells that cannot see the edit kept their values.
         EXPECT_GT(reusedLights, 0) << "hold " << hold;
+        EXPECT_GT(partial, 0) << "hold " << hold;
         EXPECT_GT(updated, 4) << "hold " << hold;
     }
 }
@@ -202,6 +209,10 @@ TEST(Relighter, ALayoutEditRecomposesOnlyThePairsNearIt) {
     EXPECT_EQ(recomposed + reused, 36);
     EXPECT_LE(recomposed, 13);
     EXPECT_GE(recomposed, 1);
+    // The cross variant's operators were composed for the first layout; the tee is new.
+    EXPECT_EQ(first->plan["variants"]["composed"], 1);
+    EXPECT_EQ(edited->plan["variants"]["composed"], 1);
+    EXPECT_EQ(edited->plan["variants"]["reused"], 1);
     // And the answer is the fresh one.
     auto reference = fresh(level, s);
     EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);

@@ -74,6 +74,19 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         m_usedK = std::min(m_usedK, group.k);
         const int k = group.k, n = group.vertices, x = k + f * S;
 
+        // Composed before, for an earlier layout with this variant: the same operators.
+        const bool carries = settings.carry && settings.depth > 0 && S > 1;
+        const auto operatorsKey = std::make_tuple(static_cast<const void*>(group.module.get()),
+                                                  static_cast<const void*>(m_interfaces.get()), k,
+                                                  static_cast<int>(settings.basis), carries);
+        if (linkCache)
+            if (auto it = linkCache->byVariant.find(operatorsKey);
+                it != linkCache->byVariant.end()) {
+                group.ops = it->second.operators;
+                ++linkCache->variantsReused;
+                continue;
+            }
+        auto ops = std::make_shared<VariantOperators>();
         const ModuleMesh& moduleMesh = mesh.moduleMesh(variants[gi].type);
         for (int c = 0; c < group.channelOps; ++c) {
             const ModuleBasis& b = group.module->basis(c, settings.basis);
@@ -99,7 +112,7 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                     send.block(a * f, k + e * f, f, f) =
                         q * io.irradianceFromField[type][sides[e]];
             }
-            Channel& ch = group.channels[c];
+            Channel& ch = ops->channels[c];
             ch.project = project.cast<float>();
             ch.send = send.cast<float>();
             ch.receive = receive.cast<float>();
@@ -107,7 +120,7 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         }
         // Carry: what entered through E and crosses untouched leaves through every other open
         // side Y. Rotation keeps turns, so the local sides give the world turn.
-        if (settings.carry && settings.depth > 0 && S > 1) {
+        if (carries) {
             Eigen::MatrixXd carry = Eigen::MatrixXd::Zero(f * S, f * S);
             for (int y = 0; y < S; ++y)
                 for (int e = 0; e < S; ++e)
@@ -115,7 +128,12 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                         carry.block(y * f, e * f, f, f) =
                             io.through[static_cast<int>(*turnBetween(
                                 static_cast<Side>(sides[e]), static_cast<Side>(sides[y])))];
-            group.carry = carry.cast<float>();
+            ops->carry = carry.cast<float>();
+        }
+        group.ops = ops;
+        if (linkCache) {
+            linkCache->byVariant[operatorsKey] = {group.module, m_interfaces, group.ops};
+            ++linkCache->variantsComposed;
         }
     }
 
@@ -136,16 +154,23 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
     // touching them, to the cell beyond each of their other open sides. A link's operator is
     // the product of the through matrices of its turns, composed once per turn sequence.
     const LevelGrid& grid = mesh.grid();
-    std::map<std::vector<int>, int> composedIndex;
+    // Turn sequences (at most kMaxMrtDepth - 1 turns of 3 kinds) as base-4 numbers with a
+    // leading 1: a flat index.
+    std::vector<int> composedIndex(1u << (2 * kMaxMrtDepth), -1);
     auto composed = [&](const std::vector<int>& turns) {
-        auto [it, added] = composedIndex.emplace(turns, static_cast<int>(m_composed.size()));
-        if (added) {
+        std::size_t code = 1;
+        for (int t : turns)
+            code = 4 * code + static_cast<std::size_t>(t);
+        MRT_CHECK(code < composedIndex.size(), "%zu turns", turns.size());
+        int& index = composedIndex[code];
+        if (index < 0) {
             Eigen::MatrixXd m = Eigen::MatrixXd::Identity(f, f);
             for (int t : turns)
                 m = io.through[t] * m;
+            index = static_cast<int>(m_composed.size());
             m_composed.push_back(m.cast<float>());
         }
-        return it->second;
+        return index;
     };
     auto makeLink = [&](int from, Side fromWorld, int to, Side toWorld) {
         const auto [fg, fj] = m_cellSlot[from];
@@ -195,9 +220,26 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             m_links.push_back(link);
         }
     }
-    std::stable_sort(m_links.begin(), m_links.end(), [](const Link& a, const Link& b) {
-        return std::tie(a.toGroup, a.toCell, a.toSlot) < std::tie(b.toGroup, b.toCell, b.toSlot);
-    });
+    // Sort by destination (group, cell, side), keeping the walk's order among links that
+    // share one (it fixes the order of the sums): a counting sort, linear in the links.
+    {
+        std::vector<std::size_t> base(m_groups.size() + 1, 0);
+        for (std::size_t g = 0; g < m_groups.size(); ++g)
+            base[g + 1] = base[g] + 4 * m_groups[g].cells.size();
+        auto destination = [&](const Link& l) {
+            return base[static_cast<std::size_t>(l.toGroup)] +
+                   4 * static_cast<std::size_t>(l.toCell) + static_cast<std::size_t>(l.toSlot);
+        };
+        std::vector<std::size_t> start(base.back() + 1, 0);
+        for (const Link& l : m_links)
+            ++start[destination(l) + 1];
+        for (std::size_t i = 1; i < start.size(); ++i)
+            start[i] += start[i - 1];
+        std::vector<Link> sorted(m_links.size());
+        for (const Link& l : m_links)
+            sorted[start[destination(l)]++] = l;
+        m_links = std::move(sorted);
+    }
     // Slices of about 256 links, cut only between destination cells.
     constexpr std::size_t kLinkSlice = 256;
     m_linkSlices.push_back(0);
@@ -262,7 +304,7 @@ MrtSolver::Work MrtSolver::work(int iterations) const {
         w.reconstruct += 2 * n * x * cols;
         if (exchange)
             w.propagate += iterations * (2 * fs * (k + fs) * cols + 2 * k * fs * cols);
-        const double carried = static_cast<double>(g.carry.size());
+        const double carried = static_cast<double>(g.ops->carry.size());
         w.propagate += iterations * 2 * carried * cols;
         // Operators read once per use; vertex data: double in, float copy, float out, double out.
         const double ops = g.channelOps * (x * n + n * x + (exchange ? fs * (k + fs) + k * fs : 0));
@@ -340,7 +382,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         if (exchange) {
             sent[gi].resize(f * g.openCount, cols);
             incoming[gi].resize(f * g.openCount, cols);
-            if (g.carry.size() > 0)
+            if (g.ops->carry.size() > 0)
                 arrived[gi].setZero(f * g.openCount, cols);
         }
     }
@@ -368,7 +410,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             if (any)
                 lit.push_back(col);
         }
-        const Channel& ch = g.channels[t.op];
+        const Channel& ch = g.ops->channels[t.op];
         auto y = y0[t.group].middleCols(t.begin, t.count);
         const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
         const int count = static_cast<int>(lit.size());
@@ -399,11 +441,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             const Group& g = m_groups[t.group];
             auto out = sent[t.group].middleCols(t.begin, t.count);
             out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
-            out.noalias() += g.channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
+            out.noalias() += g.ops->channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
             incoming[t.group].middleCols(t.begin, t.count).setZero();
-            if (g.carry.size() > 0) {
+            if (g.ops->carry.size() > 0) {
                 auto carried = arrived[t.group].middleCols(t.begin, t.count);
-                out.noalias() += g.carry * carried;
+                out.noalias() += g.ops->carry * carried;
                 carried.setZero();
             }
         };
@@ -418,7 +460,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     const Link& l = m_links[i];
                     const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
                     const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
-                    const bool carried = l.last && m_groups[l.toGroup].carry.size() > 0;
+                    const bool carried = l.last && m_groups[l.toGroup].ops->carry.size() > 0;
                     for (int c = 0; c < channels; ++c) {
                         const float* from =
                             sent[l.fromGroup].col(c * mf + l.fromCell).data() + l.fromSlot * f;
@@ -463,7 +505,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     norm2[ti] = in.squaredNorm();
                     fields = in;
                     xs.topRows(g.k) = y0[t.group].middleCols(t.begin, t.count).topRows(g.k);
-                    xs.topRows(g.k).noalias() += g.channels[t.op].receive * in;
+                    xs.topRows(g.k).noalias() += g.ops->channels[t.op].receive * in;
                     // The next iteration's send, in the same pass over these columns (one
                     // synchronisation less per iteration; wasted once, after the last).
                     send(t);
@@ -487,7 +529,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     forTasks([&](const Task& t) {
         const Group& g = m_groups[t.group];
         const int m = static_cast<int>(g.cells.size()), n = g.vertices;
-        const Mat& rec = g.channels[t.op].reconstruct;
+        const Mat& rec = g.ops->channels[t.op].reconstruct;
         const auto xs = x[t.group].middleCols(t.begin, t.count);
         Mat e(n, t.count);
         if (exchange)

@@ -194,11 +194,11 @@ bool carryOver(LightContribution& contribution, const Light& light, const LevelG
     for (int c : holding)
         if (std::binary_search(recomputed.begin(), recomputed.end(), c))
             return false;
-    for (int& c : contribution.cells) {
-        c = newOf[static_cast<std::size_t>(c)];
-        if (c < 0)
+    for (int c : contribution.cells)
+        if (newOf[static_cast<std::size_t>(c)] < 0)
             return false;
-    }
+    for (int& c : contribution.cells) // left as it was when it cannot be carried
+        c = newOf[static_cast<std::size_t>(c)];
     return true;
 }
 
@@ -304,6 +304,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     auto t = Clock::now();
     const bool layoutChanged = state.current < 0 || state.layout != layout;
     std::vector<int> newOf; // previous layout's cell -> its index now, -1 where changed
+    std::vector<int> kept;  // cell -> its index in the previous layout, -1 where changed
     bool incremental = false;
     int rewrittenCells = 0, droppedCells = 0; // new or changed now; gone or changed since
     if (layoutChanged) {
@@ -311,7 +312,6 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             state.current >= 0 ? state.layouts[state.current].mesh.get() : nullptr;
         incremental = previous && previous->resolution() == resolution &&
                       previous->cellSize() == level.cellSize;
-        std::vector<int> kept;
         if (incremental) {
             kept = previous->unchangedCells(level);
             newOf.assign(static_cast<std::size_t>(previous->cellCount()), -1);
@@ -383,25 +383,45 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     // their contribution, also across a layout edit that none of their rays can see.
     t = Clock::now();
     std::vector<std::pair<Light, LightContribution>> contributions;
-    int recomputed = 0, litCells = 0;
+    int recomputed = 0, updated = 0, litCells = 0, computedCells = 0;
     if (layoutChanged && !incremental)
         state.lights.clear();
+    // After an edit, a cell keeps a light's values when it is unchanged and sees no changed
+    // position: no ray from it can pass where the layout changed.
+    std::vector<int> unchangedOf; // cell -> previous index where that holds, else -1
+    if (incremental) {
+        unchangedOf = kept;
+        for (int c : state.visibility->recomputed())
+            unchangedOf[static_cast<std::size_t>(c)] = -1;
+    }
     for (const Light& light : level.lights) {
         auto it = std::find_if(state.lights.begin(), state.lights.end(),
                                [&](const auto& e) { return sameLight(e.first, light); });
-        bool reuse = it != state.lights.end();
-        if (reuse && layoutChanged)
-            reuse = carryOver(it->second, light, mesh.grid(), *state.visibility,
-                              mesh.cellSize(), newOf);
-        if (reuse) {
+        const bool same = it != state.lights.end();
+        if (same && (!layoutChanged || carryOver(it->second, light, mesh.grid(),
+                                                 *state.visibility, mesh.cellSize(), newOf))) {
             contributions.push_back(std::move(*it));
             state.lights.erase(it);
         } else {
             const std::vector<int> cells =
                 cellsLitBy(light, mesh.grid(), *state.visibility, mesh.cellSize());
-            contributions.emplace_back(light,
-                                       computeLightContribution(mesh, scene, light, cells));
-            ++recomputed;
+            if (same) { // the layout changed near it: only the cells that may see a change
+                std::vector<int> previousOf(cells.size());
+                for (std::size_t c = 0; c < cells.size(); ++c)
+                    previousOf[c] = unchangedOf[static_cast<std::size_t>(cells[c])];
+                int computed = 0;
+                contributions.emplace_back(light,
+                                           updateLightContribution(mesh, scene, light, cells,
+                                                                   it->second, previousOf,
+                                                                   &computed));
+                computedCells += computed;
+                ++updated;
+            } else {
+                contributions.emplace_back(light,
+                                           computeLightContribution(mesh, scene, light, cells));
+                computedCells += static_cast<int>(cells.size());
+                ++recomputed;
+            }
         }
         litCells += static_cast<int>(contributions.back().second.cells.size());
     }
@@ -416,9 +436,12 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         }
     }
     lighting->stages["direct"] = msSince(t);
-    if (recomputed < static_cast<int>(level.lights.size()))
-        skipped.push_back("direct: " + std::to_string(level.lights.size() - recomputed) +
+    if (recomputed + updated < static_cast<int>(level.lights.size()))
+        skipped.push_back("direct: " + std::to_string(level.lights.size() - recomputed - updated) +
                           " unchanged lights reused");
+    if (updated > 0)
+        skipped.push_back("direct: " + std::to_string(updated) +
+                          " lights near the edit recomputed only in the cells that see it");
     const std::size_t cellCount = static_cast<std::size_t>(mesh.cellCount());
     if (!level.lights.empty() &&
         static_cast<std::size_t>(litCells) < level.lights.size() * cellCount)
@@ -427,6 +450,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                  {"direct",
                   {{"lights", level.lights.size()},
                    {"recomputed", recomputed},
+                   {"updated", updated},
+                   {"cells_computed", computedCells},
                    {"cells_lit", litCells},
                    {"cells_total", level.lights.size() * cellCount}}},
                  {"probes", !level.objects.empty()}};
@@ -465,6 +490,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         const std::string solverKey = settingsText;
         const bool solverRebuilt = !state.solver || state.solverKey != solverKey;
         const int recomposedBefore = state.links.recomposed, reusedBefore = state.links.reused;
+        const int composedBefore = state.links.variantsComposed;
+        const int variantsReusedBefore = state.links.variantsReused;
         if (solverRebuilt) {
             state.solver =
                 std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt, CacheLog{}, &state.links);
@@ -475,6 +502,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                          {"cells_reused", state.links.reused - reusedBefore},
                          {"neighbour_links", state.solver->neighbourLinks()},
                          {"through_links", state.solver->throughLinks()}};
+        plan["variants"] = {{"composed", state.links.variantsComposed - composedBefore},
+                            {"reused", state.links.variantsReused - variantsReusedBefore}};
         lighting->stages["operators"] = msSince(t);
         // Grey albedo and grey lights: one channel is exact.
         const bool single = state.solver->allGrey() && greyLights(level.lights);

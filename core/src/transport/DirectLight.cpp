@@ -2,11 +2,13 @@
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/transport/RayScene.h"
+#include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <unordered_map>
 
 namespace mrt {
 
@@ -88,23 +90,54 @@ std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene&
 
 LightContribution computeLightContribution(const LevelMesh& mesh, const RayScene& scene,
                                            const Light& light, const std::vector<int>& cells) {
+    return updateLightContribution(mesh, scene, light, cells, {}, {});
+}
+
+LightContribution updateLightContribution(const LevelMesh& mesh, const RayScene& scene,
+                                          const Light& light, const std::vector<int>& cells,
+                                          const LightContribution& previous,
+                                          const std::vector<int>& previousOf,
+                                          int* computedCells) {
+    MRT_CHECK(previousOf.empty() || previousOf.size() == cells.size(),
+              "%zu previous cells for %zu cells", previousOf.size(), cells.size());
+    // Where each previous cell's values start.
+    std::unordered_map<int, std::size_t> previousStart;
+    if (!previousOf.empty())
+        for (std::size_t c = 0; c < previous.cells.size(); ++c)
+            previousStart.emplace(previous.cells[c], previous.starts[c]);
     LightContribution out;
     out.cells = cells;
-    std::vector<std::size_t> offset(cells.size() + 1, 0);
-    for (std::size_t c = 0; c < cells.size(); ++c)
+    std::vector<std::size_t>& offset = out.starts;
+    offset.assign(cells.size() + 1, 0);
+    std::vector<std::ptrdiff_t> source(cells.size(), -1); // previous values to copy, or -1
+    int computed = 0;
+    for (std::size_t c = 0; c < cells.size(); ++c) {
         offset[c + 1] = offset[c] + static_cast<std::size_t>(mesh.cellVertexCount(cells[c]));
+        if (!previousOf.empty() && previousOf[c] >= 0)
+            if (auto it = previousStart.find(previousOf[c]); it != previousStart.end())
+                source[c] = static_cast<std::ptrdiff_t>(it->second);
+        computed += source[c] < 0 ? 1 : 0;
+    }
     out.values.resize(offset.back());
     const double rMin = minLightDistance(mesh.cellSize(), mesh.resolution());
     const double eps = kRayOffsetRelative * mesh.cellSize();
     parallelFor(cells.size(), 1, [&](std::size_t begin, std::size_t end) {
         for (std::size_t c = begin; c < end; ++c) {
+            const int n = mesh.cellVertexCount(cells[c]);
+            if (source[c] >= 0) {
+                std::copy_n(previous.values.begin() + source[c], n,
+                            out.values.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+                continue;
+            }
             const int first = mesh.cellFirstVertex(cells[c]);
-            for (int i = 0; i < mesh.cellVertexCount(cells[c]); ++i)
+            for (int i = 0; i < n; ++i)
                 out.values[offset[c] + i] =
                     shadowedIrradiance(light, mesh, static_cast<std::size_t>(first + i), scene,
                                        rMin, eps);
         }
     });
+    if (computedCells)
+        *computedCells = computed;
     return out;
 }
 

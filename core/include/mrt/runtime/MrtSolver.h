@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace mrt {
@@ -78,10 +79,21 @@ public:
     /// The pair links of cells by the open sides of their neighbourhood (the cells within
     /// `depth` steps), kept across solvers: after a layout edit only the cells whose
     /// neighbourhood changed (those within depth of the edit) are recomposed.
+    /// Also each variant's composed operators, by module and the settings they depend on (the
+    /// module and interface operators are held, so their addresses cannot be reused).
+    struct VariantOperators;
     struct LinkCache {
         std::map<std::string, std::vector<WorldLink>> byNeighbourhood;
         int recomposed = 0; ///< cells whose links were walked (counts add up over solvers)
         int reused = 0;     ///< cells whose links came from the cache
+        struct OperatorsEntry {
+            std::shared_ptr<const PrecomputedModule> module;
+            std::shared_ptr<const InterfaceOperators> interfaces;
+            std::shared_ptr<const VariantOperators> operators;
+        };
+        std::map<std::tuple<const void*, const void*, int, int, bool>, OperatorsEntry> byVariant;
+        int variantsComposed = 0; ///< variants whose operators were composed
+        int variantsReused = 0;   ///< variants whose operators came from the cache
     };
 
     MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cache,
@@ -131,6 +143,16 @@ private:
         Eigen::MatrixXf receive;     ///< [J_E1 ... J_ES]: k x f S, incoming fields -> injected w
         Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
     };
+public:
+    /// One variant's composed operators (the same for every layout it appears in).
+    struct VariantOperators {
+        std::array<Channel, 3> channels;
+        /// Pthrough between every two open sides, f S x f S (block (Y, E): light that entered
+        /// through E leaves through Y untouched); empty without carry or with one open side.
+        Eigen::MatrixXf carry;
+    };
+
+private:
     /// The cells of one variant. Their state lives in column blocks per channel: column
     /// c * m + j is cell j's channel c.
     struct Group {
@@ -140,10 +162,7 @@ private:
         std::array<int, 4> slot{-1, -1, -1, -1}; ///< local side -> its index among open sides
         int openCount = 0;
         std::vector<int> cells;
-        std::array<Channel, 3> channels;
-        /// Pthrough between every two open sides, f S x f S (block (Y, E): light that entered
-        /// through E leaves through Y untouched); empty without carry or with one open side.
-        Eigen::MatrixXf carry;
+        std::shared_ptr<const VariantOperators> ops;
         int channelOps = 3; ///< 1 for grey: one product covers all 3 m columns
     };
     /// Light leaving one cell's side arrives at another's: offsets of the f floats in the

@@ -32,6 +32,9 @@ std::vector<Vec3> computeDirectIrradiance(const LevelMesh& mesh, const RayScene&
 struct LightContribution {
     std::vector<int> cells;
     std::vector<Vec3> values;
+    /// Where each cell's values start, and one past the last (cells.size() + 1 entries): the
+    /// values stay readable after the mesh they came from was edited.
+    std::vector<std::size_t> starts;
 };
 
 /// The contribution of `light` to the vertices of `cells` (the cells it can reach: see
@@ -39,5 +42,16 @@ struct LightContribution {
 /// computeDirectIrradiance.
 LightContribution computeLightContribution(const LevelMesh& mesh, const RayScene& scene,
                                            const Light& light, const std::vector<int>& cells);
+
+/// The same after a layout edit, computing only what may have changed: cells[c] copies the
+/// values of `previous`'s cell previousOf[c] when that is >= 0 (the caller vouches that the
+/// cell and every ray to it are unchanged: the cell is unchanged and sees no changed
+/// position); every other cell is computed. Bit-identical to computeLightContribution.
+/// `computedCells` (optional) counts the cells computed.
+LightContribution updateLightContribution(const LevelMesh& mesh, const RayScene& scene,
+                                          const Light& light, const std::vector<int>& cells,
+                                          const LightContribution& previous,
+                                          const std::vector<int>& previousOf,
+                                          int* computedCells = nullptr);
 
 } // namespace mrt
