@@ -151,6 +151,48 @@ TEST(Render, DefaultLevelRendersEveryViewWithoutValidationMessages) {
     EXPECT_EQ(gpu.context.validationMessageCount(), 0);
 }
 
+TEST(Render, PixelsUnderOpaquePanelsAreNotShadedAndTheRestIsTheSameImage) {
+    // The editor passes the rectangles its opaque panels cover; the level is not shaded there
+    // (the panels hide it), and every other pixel is what a render without them gives.
+    auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/default.json");
+    ASSERT_TRUE(level.ok()) << level.error();
+    const LitLevel lit = lightLevel(*level);
+    Gpu gpu;
+    RenderScene scene = sceneFor(lit, ViewMode::Full);
+    gpu.target.render(gpu.renderer, scene); // builds the geometry frame() reads
+    scene.camera.frame(gpu.renderer.geometry().boundsMin(), gpu.renderer.geometry().boundsMax(),
+                       1.0f);
+    const Image open = render(gpu, scene, "covered_none.png");
+    const int n = int(kSize);
+    const PixelRect panels[] = {{n / 8, n / 4, n / 3, n / 2}, {n - n / 4, -10, n, n / 3}};
+    scene.covered.assign(std::begin(panels), std::end(panels));
+    const Image covered = render(gpu, scene, "covered_panels.png");
+    auto inside = [&](int x, int y) {
+        for (const PixelRect& r : panels)
+            if (x >= r.x && x < r.x + r.width && y >= r.y && y < r.y + r.height)
+                return true;
+        return false;
+    };
+    const std::uint8_t* background = &open.rgba[0]; // the corner shows no level
+    int hiddenLevelPixels = 0, differentOutside = 0, shadedInside = 0;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const std::size_t i = (std::size_t(y) * n + x) * 4;
+            const bool same = std::equal(&open.rgba[i], &open.rgba[i] + 4, &covered.rgba[i]);
+            const bool isBackground = std::equal(background, background + 4, &covered.rgba[i]);
+            if (!inside(x, y)) {
+                differentOutside += !same;
+            } else {
+                shadedInside += !isBackground;
+                hiddenLevelPixels += !std::equal(background, background + 4, &open.rgba[i]);
+            }
+        }
+    EXPECT_GT(hiddenLevelPixels, n * n / 50); // the panels do cover some of the level
+    EXPECT_EQ(shadedInside, 0);
+    EXPECT_EQ(differentOutside, 0);
+    EXPECT_EQ(gpu.context.validationMessageCount(), 0);
+}
+
 TEST(Render, LitCellIsBrighterThanADarkOneByThePredictedMargin) {
     auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/default.json");
     ASSERT_TRUE(level.ok()) << level.error();
