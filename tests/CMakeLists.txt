@@ -100,8 +100,14 @@ endif()
 # Benchmarks (not tests): built with the suite, run by hand or by `mrt bench`.
 add_subdirectory(bench)
 # The bench's CI smoke: it must run end to end and write its files (no timing is asserted).
+# Under the sanitizers timings mean nothing: one repeat runs the same code paths.
+set(MRT_BENCH_SMOKE_REPEATS)
+if(MRT_SANITIZE)
+  set(MRT_BENCH_SMOKE_REPEATS --repeats 1)
+endif()
 add_test(NAME bench.quick
-  COMMAND mrt bench --quick --out ${CMAKE_BINARY_DIR}/test_output/bench-quick
+  COMMAND mrt bench --quick ${MRT_BENCH_SMOKE_REPEATS}
+          --out ${CMAKE_BINARY_DIR}/test_output/bench-quick
           --cache-dir ${CMAKE_BINARY_DIR}/test_output/bench-cache)
 set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 

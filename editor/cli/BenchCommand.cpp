@@ -290,7 +290,7 @@ int runBench(const BenchOptions& options) {
                                        ec.message());
     const std::string dir = options.outDir;
     const std::string cacheDir = cacheDirectory(options.cache);
-    const int repeats = quick ? 15 : 60;
+    const int repeats = options.repeats > 0 ? options.repeats : (quick ? 15 : 60);
     const std::vector<std::string> levelNames =
         quick ? std::vector<std::string>{"default", "cedec_scale"}
               : std::vector<std::string>{"default", "closed_room", "ring", "teaser",
@@ -453,7 +453,7 @@ int runBench(const BenchOptions& options) {
             return fail(kExitBadInput, maze.error());
         RelightSettings rs;
         rs.cacheDir = cacheDir;
-        const int reps = quick ? 3 : 11;
+        const int reps = std::min(quick ? 3 : 11, repeats);
         // A fresh Relighter each time: mesh, scene, every light and the solver.
         std::vector<double> fullMs;
         for (int r = 0; r < reps; ++r) {
@@ -631,7 +631,7 @@ int runBench(const BenchOptions& options) {
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
-       << "Median of " << (quick ? 3 : 11)
+       << "Median of " << std::min(quick ? 3 : 11, repeats)
        << " edits; \"held\": the previous answer is still held (as the editor does), so the "
           "Relighter updates another mesh than the one that answer shows. Stage columns are "
           "medians in ms.\n\n"

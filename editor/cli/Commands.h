@@ -46,6 +46,9 @@ struct SolveOptions {
 /// Options of `mrt bench`.
 struct BenchOptions {
     bool quick = false;        ///< CI smoke: fewer levels, configurations and repeats
+    /// Timed repeats per configuration; 0: 15 with quick, else 60. The edit-latency loop runs
+    /// at most this many too (a sanitizer build runs the smoke with 1: same paths, no timing).
+    int repeats = 0;
     std::string outDir = "bench-out";
     std::string levelsDir;     ///< where the sample levels are (default: the source tree's)
     CacheOptions cache;

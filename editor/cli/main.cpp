@@ -81,6 +81,9 @@ int main(int argc, char** argv) {
     auto* benchCmd = app.add_subcommand(
         "bench", "Measure what accuracy costs in time: CSV, summary.md and plots");
     benchCmd->add_flag("--quick", bench.quick, "CI smoke run (under two minutes)");
+    benchCmd->add_option("--repeats", bench.repeats,
+                         "Timed repeats per configuration (default 15 with --quick, else 60)")
+        ->check(CLI::Range(1, 1000));
     benchCmd->add_option("--out", bench.outDir, "Output folder")->capture_default_str();
     benchCmd->add_option("--levels", bench.levelsDir, "Folder of the sample levels")
         ->capture_default_str();
