@@ -6,10 +6,25 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__F16C__)
+#include <immintrin.h>
+#endif
 
 namespace mrt::render {
 
 namespace {
+
+/// One RGBA texel to half floats: one instruction where the CPU converts (F16C), which is
+/// most of the atlas refill after every relight otherwise.
+inline void packHalf4(const float* src, std::uint16_t* dst) {
+#if defined(__F16C__)
+    const __m128i h = _mm_cvtps_ph(_mm_loadu_ps(src), _MM_FROUND_TO_NEAREST_INT);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst), h);
+#else
+    for (int k = 0; k < 4; ++k)
+        dst[k] = glm::packHalf1x16(src[k]);
+#endif
+}
 
 /// Runs of vertices at the same lattice point with the same normal. Only vertices on a face's
 /// edge (their patch is clipped, so smaller than h^2) can coincide with another face's: those
@@ -140,9 +155,7 @@ std::vector<std::uint16_t> GiAtlas::texels(const LevelGeometry& geometry) const 
             for (int i = 0; i < t + kTilePadding; ++i) {
                 const int si = std::min(i, t - 1), sj = std::min(j, t - 1);
                 const float* src = &tile[(std::size_t(sj) * t + si) * 4];
-                std::uint16_t* dst = &out[(std::size_t(face.tileY + j) * w + face.tileX + i) * 4];
-                for (int k = 0; k < 4; ++k)
-                    dst[k] = glm::packHalf1x16(src[k]);
+                packHalf4(src, &out[(std::size_t(face.tileY + j) * w + face.tileX + i) * 4]);
             }
     }
     return out;
