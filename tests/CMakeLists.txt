@@ -105,11 +105,14 @@ set(MRT_BENCH_SMOKE_REPEATS)
 if(MRT_SANITIZE)
   set(MRT_BENCH_SMOKE_REPEATS --repeats 1)
 endif()
+# It shares the tests' cache of default-settings modules: it times relights and its own
+# precompute runs (from empty caches of their own), never cache loads.
 add_test(NAME bench.quick
   COMMAND mrt bench --quick ${MRT_BENCH_SMOKE_REPEATS}
           --out ${CMAKE_BINARY_DIR}/test_output/bench-quick
-          --cache-dir ${CMAKE_BINARY_DIR}/test_output/bench-cache)
-set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+          --cache-dir ${MRT_TEST_CACHE_DIR}/defaults-r8)
+set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+                     FIXTURES_REQUIRED test_cache)
 
 # libFuzzer targets and their smoke runs (MRT_FUZZ=ON, clang).
 if(MRT_FUZZ)

@@ -22,9 +22,12 @@ packages=(
     libimgui-dev libglfw3-dev libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
     glslang-tools libglm-dev libstb-dev xvfb xauth x11-apps imagemagick xdotool
 )
-# MRT_ASAN=1 tools/bootstrap.sh test: the sanitizer and fuzzing pass builds with clang
-# (libFuzzer lives in its runtime library).
-if [ "$mode" = test ] && [ "${MRT_ASAN:-0}" = 1 ]; then
+# tools/bootstrap.sh test also runs the suite under the sanitizers, with the fuzz targets'
+# smoke runs: clang (libFuzzer lives in its runtime library). MRT_ASAN=0 leaves that pass out;
+# MRT_ASAN=all also runs the two measurements it leaves to the plain pass (see below).
+sanitize=0
+if [ "$mode" = test ] && [ "${MRT_ASAN:-1}" != 0 ]; then
+    sanitize=1
     packages+=(clang-14 libclang-rt-14-dev)
 fi
 
@@ -52,16 +55,25 @@ run) exec build/bin/mrt-editor levels/default.json ;;
 test)
     status=0
     ctest --test-dir build --output-on-failure -j "$jobs" || status=$?
-    # MRT_ASAN=1: the suite again under AddressSanitizer + UndefinedBehaviorSanitizer, with the
-    # libFuzzer targets' smoke runs (fuzz.*): clang, -O1, build-asan/, no editor (the Vulkan
-    # driver is not instrumented). Opt-in: it takes about 20 min here, more than CI's budget
-    # leaves room for (README "Stability").
-    if [ "${MRT_ASAN:-0}" = 1 ]; then
-        cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
+    # The suite again under AddressSanitizer + UndefinedBehaviorSanitizer, with the libFuzzer
+    # targets' smoke runs (fuzz.*): clang, build-asan/, no editor (the Vulkan driver is not
+    # instrumented). -O2 with Eigen's own asserts off: at -O1 Eigen's unexpanded templates made
+    # the suite several times slower, and ASan checks every access anyway (README "Stability").
+    if [ "$sanitize" = 1 ]; then
+        cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+            "-DCMAKE_CXX_FLAGS_DEBUG=-O2 -g1 -DEIGEN_NO_DEBUG" \
             -DMRT_BUILD_EDITOR=OFF -DCMAKE_CXX_COMPILER=clang++-14 -DMRT_FUZZ=ON
         cmake --build build-asan -j "$jobs"
+        # The bench smoke and the probe accuracy study on the sample levels take about 4 and 5
+        # minutes under the sanitizers here (the other 231 tests: 15 minutes on one core), and every
+        # path they run is also run there by other tests: to stay within CI's time they run in
+        # the plain pass only, unless MRT_ASAN=all.
+        skip=()
+        if [ "${MRT_ASAN:-1}" != all ]; then
+            skip=(-E '^(bench\.quick|ProbeAccuracy\.SampleLevels)$')
+        fi
         UBSAN_OPTIONS="suppressions=$PWD/cmake/ubsan.supp:print_stacktrace=1" \
-            ctest --test-dir build-asan --output-on-failure -j "$jobs" || status=$?
+            ctest --test-dir build-asan --output-on-failure -j "$jobs" "${skip[@]}" || status=$?
     fi
     exit "$status"
     ;;

@@ -572,10 +572,19 @@ int runBench(const BenchOptions& options) {
         fs::remove_all(tmp, ec);
         tick();
     };
+    // Samples at the default tessellation, then tessellations at the default samples (the
+    // pair both sweeps share runs once).
+    std::set<std::pair<int, int>> precomputed;
+    auto precomputeOnce = [&](int samples, int resolution) {
+        if (precomputed.insert({samples, resolution}).second)
+            precomputeRun(samples, resolution);
+        else
+            tick();
+    };
     for (int samples : sampleCounts)
-        precomputeRun(samples, kDefaultResolution);
+        precomputeOnce(samples, kDefaultResolution);
     for (int resolution : resolutions)
-        precomputeRun(2520, resolution);
+        precomputeOnce(2520, resolution);
     bar.finish();
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
