@@ -85,6 +85,15 @@ TEST(ScriptParse, RefusesWithThePathOfTheField) {
                   "test_script.json: steps: required key is missing");
 }
 
+TEST(ScriptParse, KeysAndNamesWithControlCharactersStayOnOneLine) {
+    // Found by script_loader_fuzz: a key holding "\n" made a two-line message.
+    expectInvalid(script(R"({"do": "place", "x": 1, "z": 0, "module": "corner", "a\nb": 1})"),
+                  "test_script.json: steps[0].a\\nb: unknown key for this step");
+    expectInvalid(script(R"({"do": "place", "x": 1, "z": 0, "module": "co\u0001r"})"),
+                  "test_script.json: steps[0].module: unknown module \"co\\u0001r\"; expected "
+                  "one of dead_end, corridor, corner, tee, cross");
+}
+
 TEST(ScriptParse, SyntaxErrorsAreLocated) {
     Result<Script> parsed =
         parseScript(R"({"format": "mrt-script", "steps": [{"do": }]})", kSource);

@@ -2,6 +2,7 @@
 
 #include "mrt/geometry/ModuleMesh.h"
 #include "mrt/util/AtomicFile.h"
+#include "mrt/util/Text.h"
 
 #include <algorithm>
 #include <array>
@@ -159,29 +160,6 @@ private:
         return true;
     }
 };
-
-/// `text` with control characters escaped ("\n", "\u0001"), so a message that quotes a key or a
-/// value from the file stays on one line.
-std::string oneLine(const std::string& text) {
-    std::string out;
-    out.reserve(text.size());
-    for (const char c : text) {
-        const auto u = static_cast<unsigned char>(c);
-        if (c == '\n')
-            out += "\\n";
-        else if (c == '\r')
-            out += "\\r";
-        else if (c == '\t')
-            out += "\\t";
-        else if (u < 0x20 || u == 0x7f) {
-            char escaped[8];
-            std::snprintf(escaped, sizeof escaped, "\\u%04x", u);
-            out += escaped;
-        } else
-            out += c;
-    }
-    return out;
-}
 
 Error jsonSyntaxError(const std::string& text, const std::string& source) {
     ErrorLocator locator;

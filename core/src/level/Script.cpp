@@ -3,6 +3,7 @@
 #include "mrt/level/LevelIO.h"
 #include "mrt/runtime/Relighter.h"
 #include "mrt/util/AtomicFile.h"
+#include "mrt/util/Text.h"
 
 #include <cmath>
 #include <limits>
@@ -46,7 +47,7 @@ public:
         return m_path.empty() ? std::string(key) : m_path + "." + std::string(key);
     }
     [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-        throw ParseFailure{m_source + ": " + (path.empty() ? "" : path + ": ") + problem};
+        throw ParseFailure{m_source + ": " + oneLine((path.empty() ? "" : path + ": ") + problem)};
     }
     [[noreturn]] void failKey(std::string_view key, const std::string& problem) const {
         fail(childPath(key), problem);

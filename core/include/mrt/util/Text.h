@@ -13,5 +13,8 @@ std::string exactText(double v);
 std::string exactText(const Vec3& v);
 /// "(x, z)": a grid cell in messages.
 std::string cellText(int x, int z);
+/// `text` with control characters escaped ("\n", "\u0001"), so a message that quotes a key
+/// or a value from a file stays on one line.
+std::string oneLine(const std::string& text);
 
 } // namespace mrt
