@@ -405,7 +405,10 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         } else {
             const std::vector<int> cells =
                 cellsLitBy(light, mesh.grid(), *state.visibility, mesh.cellSize());
-            if (same) { // the layout changed near it: only the cells that may see a change
+            // The layout changed near it: only the cells that may see the change. (A light in
+            // no cell sends rays in from outside the grid, which cell visibility does not
+            // bound: it is traced everywhere again.)
+            if (same && !cellsHolding(light, mesh.grid(), mesh.cellSize()).empty()) {
                 std::vector<int> previousOf(cells.size());
                 for (std::size_t c = 0; c < cells.size(); ++c)
                     previousOf[c] = unchangedOf[static_cast<std::size_t>(cells[c])];
