@@ -35,6 +35,7 @@ add_library(mrt_core STATIC
   src/precompute/ProbeOperators.cpp
   src/runtime/Relighter.cpp
   src/runtime/MrtSolver.cpp
+  src/runtime/MrtUpdate.cpp
   src/runtime/LightingError.cpp
   src/runtime/SphericalHarmonics.cpp
   src/runtime/LightProbes.cpp

@@ -1,11 +1,15 @@
-// The Relighter's simulation plan: every skip is exact. A relight after an edit equals a
-// fresh relight of the edited level, and the plan says what ran.
+// The Relighter's simulation plan: every skip is exact, and the one that is not (the local
+// GI update after an edit) is held to the bounce loop's own accuracy. A relight after an edit
+// equals a fresh relight of the edited level, and the plan says what ran.
 #include "TestLevels.h"
 
+#include "mrt/level/LevelIO.h"
 #include "mrt/runtime/Relighter.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <unistd.h>
@@ -15,12 +19,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
-RelightSettings mrtSettings() {
+/// The defaults at resolution 4; `local` false: every relight runs the whole bounce loop, so
+/// every skip left is exact.
+RelightSettings mrtSettings(bool local = false) {
     static const std::string dir = test::cacheDir("defaults-r4"); // cell size 4: the defaults
     RelightSettings s;
     s.resolution = 4;
     s.cacheDir = dir;
+    s.localUpdate = local;
     return s;
+}
+
+double relativeRms(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d2 = 0, b2 = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            d2 += (a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
+            b2 += b[i][c] * b[i][c];
+        }
+    return b2 > 0 ? std::sqrt(d2 / b2) : std::sqrt(d2);
 }
 
 double maxRelativeDifference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
@@ -70,11 +87,19 @@ TEST(Relighter, EditsGiveWhatAFreshRelightGives) {
     EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
 }
 
-TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
-    // Edits of every kind on a 4 x 3 level with four lights, the answers held for 0, 1 or 2
-    // edits (the editor shows one while the next is computed), so the Relighter updates its
-    // current mesh, alternates between two, or builds a new one.
-    const RelightSettings s = mrtSettings();
+namespace {
+
+/// Edits of every kind on a 4 x 3 level with four lights, the answers held for 0, 1 or 2
+/// edits (the editor shows one while the next is computed), so the Relighter updates its
+/// current mesh, alternates between two, or builds a new one. Each answer against a fresh
+/// relight: equal (1e-6) on the exact path; with the local GI update, direct light bit for bit
+/// and indirect light as close to the converged answer as the whole bounce loop gets.
+void checkRandomLayoutEdits(bool local) {
+    const RelightSettings s = mrtSettings(local);
+    RelightSettings converged = s;
+    converged.localUpdate = false;
+    converged.bounceTolerance = 1e-7;
+    int localUpdates = 0;
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> kind(0, 4), turn(1, 3), type(0, kModuleTypeCount - 1);
     for (int hold = 0; hold < 3; ++hold) {
@@ -110,10 +135,30 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
             auto lit = *live.relight(level, s);
             const std::string where = "hold " + std::to_string(hold) + " step " +
                                       std::to_string(step) + " edit " + std::to_string(k);
-            auto reference = fresh(level, s);
+            auto reference = fresh(level, mrtSettings());
             ASSERT_EQ(lit->mesh->vertices().size(), reference->mesh->vertices().size()) << where;
             EXPECT_EQ(lit->direct, reference->direct) << where; // bit for bit
-            EXPECT_LE(maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
+            if (!local) {
+                EXPECT_LE(maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
+            } else {
+                // The whole loop stops at its tolerance (1e-3 relative change) short of the
+                // fixed point; the update continues from the last answer and leaves at most
+                // 1e-4 of any cell's sent light untold. Both against the converged answer:
+                // the update is never worse than the whole loop by more than that residual.
+                const auto exact = fresh(level, converged);
+                const double full = relativeRms(reference->indirect, exact->indirect);
+                const double updated = relativeRms(lit->indirect, exact->indirect);
+                const std::string mode = lit->plan.contains("bounce")
+                                             ? lit->plan["bounce"].value("mode", "")
+                                             : "none";
+                std::printf("%s: rms against converged: whole loop %.2e, updated %.2e (%s)\n",
+                            where.c_str(), full, updated, mode.c_str());
+                EXPECT_LE(updated, full + 1e-4) << where;
+                EXPECT_LE(maxRelativeDifference(lit->indirect, exact->indirect),
+                          maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
+                    << where;
+                localUpdates += mode == "local";
+            }
             // After the first relight a changed layout is always followed, never rebuilt:
             // some mesh is always free (three kept, at most two held).
             const char* expected =
@@ -137,6 +182,18 @@ TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
         EXPECT_GT(partial, 0) << "hold " << hold;
         EXPECT_GT(updated, 4) << "hold " << hold;
     }
+    if (local) // every edit but the first relight and an unchanged layout
+        EXPECT_GE(localUpdates, 25);
+}
+
+} // namespace
+
+TEST(Relighter, RandomLayoutEditsGiveWhatAFreshRelightGives) {
+    checkRandomLayoutEdits(false);
+}
+
+TEST(Relighter, RandomLayoutEditsUpdatedLocallyStayWithinTheBounceTolerance) {
+    checkRandomLayoutEdits(true);
 }
 
 TEST(Relighter, NothingChangedCostsNothing) {
@@ -218,4 +275,40 @@ TEST(Relighter, ALayoutEditRecomposesOnlyThePairsNearIt) {
     EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
     EXPECT_EQ(edited->plan["pairs"]["neighbour_links"], reference->plan["pairs"]["neighbour_links"]);
     EXPECT_EQ(edited->plan["pairs"]["through_links"], reference->plan["pairs"]["through_links"]);
+}
+
+TEST(Relighter, ALocalUpdateComputesOnlyTheCellsTheEditReaches) {
+    // maze16 (256 cells, 4 lights): a rotation and a moved light relight a few cells, not the
+    // level; the answer stays as close to the converged one as the whole loop's.
+    const auto loaded = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze16.json");
+    ASSERT_TRUE(loaded) << loaded.error();
+    Level level = *loaded;
+    const RelightSettings s = mrtSettings(true);
+    RelightSettings converged = mrtSettings();
+    converged.bounceTolerance = 1e-7;
+    Relighter live;
+    auto first = *live.relight(level, s);
+    EXPECT_EQ(first->plan["bounce"]["mode"], "full");
+    const int cells = static_cast<int>(level.cells.size());
+    auto check = [&](const char* what) {
+        auto lit = *live.relight(level, s);
+        const Json& bounce = lit->plan["bounce"];
+        ASSERT_EQ(bounce["mode"], "local") << what;
+        const int updated = bounce["update"]["cells_updated"].get<int>();
+        EXPECT_GT(updated, 0) << what;
+        std::printf("%s: %d of %d cells updated, %d cell updates in %d rounds\n", what, updated,
+                    cells, bounce["update"]["cell_updates"].get<int>(), bounce["iterations"].get<int>());
+        EXPECT_LT(updated, cells / 3) << what; // the change stays near where it happened
+        const auto whole = fresh(level, mrtSettings());
+        const auto exact = fresh(level, converged);
+        EXPECT_EQ(lit->direct, whole->direct) << what;
+        EXPECT_LE(relativeRms(lit->indirect, exact->indirect),
+                  relativeRms(whole->indirect, exact->indirect) + 1e-4)
+            << what;
+    };
+    Cell& middle = level.cells[level.cells.size() / 2];
+    middle.rotation = (middle.rotation + 180) % 360;
+    check("rotate");
+    level.lights[0].position.x += 0.05;
+    check("move a light");
 }

@@ -52,6 +52,11 @@ void GiPanel::draw(EditorApp& app) {
     float logBounce = float(std::log10(s.bounceTolerance));
     if (ImGui::SliderFloat("log10 bounce tol.", &logBounce, -6.0f, -1.0f, "%.1f"))
         setSetting(app, "bounce_tolerance", std::pow(10.0, double(logBounce)));
+    // After an edit: update only the cells it reaches (exact to the update tolerance), or run
+    // the bounce loop over the whole level.
+    bool local = s.localUpdate;
+    if (ImGui::Checkbox("update only what an edit reaches", &local))
+        setSetting(app, "local_update", local);
     int resolution = s.resolution > 0 ? s.resolution : kDefaultResolution;
     if (ImGui::SliderInt("resolution", &resolution, 2, 16))
         setSetting(app, "resolution", resolution);

@@ -438,11 +438,11 @@ int runBench(const BenchOptions& options) {
     // Relighter (what the editor and scripts use), against a full rebuild in the same run.
     // Each edit runs twice: answers dropped at once (a script), and the previous answer held
     // while the next is computed (the editor shows one while its worker relights).
-    const std::vector<std::string> stageNames = {"mesh",      "scene",   "visibility",
-                                                 "direct",    "operators", "project",
-                                                 "propagate", "reconstruct"};
-    std::string latencyHeader = "edit,held,median_ms,p10_ms,p90_ms,speedup,layout,direct_recomputed,"
-                                "visibility_recomputed,channels";
+    const std::vector<std::string> stageNames = {"mesh",      "scene",     "visibility",
+                                                 "direct",    "operators", "carry",
+                                                 "project",   "propagate", "reconstruct"};
+    std::string latencyHeader = "edit,held,gi,median_ms,p10_ms,p90_ms,speedup,layout,direct_recomputed,"
+                                "visibility_recomputed,channels,cells_updated";
     for (const std::string& st : stageNames)
         latencyHeader += "," + st + "_ms";
     Csv latency(latencyHeader);
@@ -451,20 +451,24 @@ int runBench(const BenchOptions& options) {
         auto maze = loadLevel(options.levelsDir + "/maze32.json");
         if (!maze)
             return fail(kExitBadInput, maze.error());
-        RelightSettings rs;
-        rs.cacheDir = cacheDir;
+        RelightSettings rsDefault;
+        rsDefault.cacheDir = cacheDir;
         const int reps = std::min(quick ? 3 : 11, repeats);
         // A fresh Relighter each time: mesh, scene, every light and the solver.
         std::vector<double> fullMs;
         for (int r = 0; r < reps; ++r) {
             Relighter fresh;
             const auto t0 = Clock::now();
-            (void)fresh.relight(*maze, rs);
+            (void)fresh.relight(*maze, rsDefault);
             fullMs.push_back(msSince(t0));
         }
         const Spread full = spreadOf(fullMs);
-        auto time = [&](const char* name, const std::function<void(Level&, int)>& edit,
-                        bool held) {
+        // `local`: the GI after an edit is updated from the last answer (the default), else
+        // the bounce loop runs over the whole level each time.
+        auto timeEdit = [&](const char* name, const std::function<void(Level&, int)>& edit,
+                            bool held, bool local) {
+            RelightSettings rs = rsDefault;
+            rs.localUpdate = local;
             Relighter relighter;
             Level level = *maze;
             auto shown = relighter.relight(level, rs);
@@ -489,7 +493,13 @@ int runBench(const BenchOptions& options) {
             const Spread sp = spreadOf(ms);
             const int visibility =
                 plan.contains("edit") ? plan["edit"].value("visibility_recomputed", 0) : 0;
-            latencyMd << "| " << name << " | " << (held ? "yes" : "no") << " | " << fmt(sp.median)
+            const Json bounce = plan.value("bounce", Json::object());
+            const std::string gi = bounce.value("mode", std::string("none"));
+            const int cellsUpdated =
+                bounce.contains("update") ? bounce["update"].value("cells_updated", 0)
+                                          : (gi == "none" ? 0 : static_cast<int>(level.cells.size()));
+            latencyMd << "| " << name << " | " << (held ? "yes" : "no") << " | " << gi << " | "
+                      << cellsUpdated << " | " << fmt(sp.median)
                       << " | " << fmt(full.median / sp.median) << "x | "
                       << plan.value("layout", std::string("?")) << " |";
             std::string stageCols;
@@ -499,12 +509,16 @@ int runBench(const BenchOptions& options) {
                 latencyMd << " " << fmt(v) << " |";
             }
             latencyMd << "\n";
-            latency.row(name, held ? 1 : 0, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
+            latency.row(name, held ? 1 : 0, gi, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
                         fmt(full.median / sp.median), plan.value("layout", std::string("?")),
                         plan.contains("direct") ? plan["direct"].value("recomputed", 0) : 0,
-                        visibility, plan.value("channels", 3), stageCols.substr(1));
+                        visibility, plan.value("channels", 3), cellsUpdated,
+                        stageCols.substr(1));
         };
-        for (bool held : {false, true}) {
+        for (const auto& [held, local] : {std::pair{false, true}, {true, true}, {true, false}}) {
+            auto time = [&, held = held, local = local](const char* name, const auto& edit, bool) {
+                timeEdit(name, edit, held, local);
+            };
             time("nothing changed", [](Level&, int) {}, held);
             time("move a light", [](Level& l, int) { l.lights[0].position.x += 0.01; }, held);
             time("rotate a module", [](Level& l, int) {
@@ -522,21 +536,23 @@ int runBench(const BenchOptions& options) {
                 else
                     l.cells.pop_back();
             }, held);
-            // Erase the middle cell (the cells after it move down one index), then put it back.
+            // Erase the middle cell (the cells after it move down one index), then put it back
+            // where it was (an undo restores the level as it was, cell order included).
             Cell erased;
+            const long middle = static_cast<long>(maze->cells.size() / 2);
             time("erase a module, undo", [&](Level& l, int r) {
-                const auto at = l.cells.begin() + static_cast<long>(l.cells.size() / 2);
                 if (r % 2 == 0) {
-                    erased = *at;
-                    l.cells.erase(at);
+                    erased = l.cells[static_cast<std::size_t>(middle)];
+                    l.cells.erase(l.cells.begin() + middle);
                 } else {
-                    l.cells.insert(at, erased);
+                    l.cells.insert(l.cells.begin() + middle, erased);
                 }
             }, held);
         }
-        latencyMd << "| full rebuild | - | " << fmt(full.median) << " | 1x | rebuilt |\n";
-        latency.row("full rebuild", 0, fmt(full.median), fmt(full.p10), fmt(full.p90), 1,
-                    "rebuilt", maze->lights.size(), maze->cells.size(), 3,
+        latencyMd << "| full rebuild | - | full | " << maze->cells.size() << " | "
+                  << fmt(full.median) << " | 1x | rebuilt |\n";
+        latency.row("full rebuild", 0, "full", fmt(full.median), fmt(full.p10), fmt(full.p90), 1,
+                    "rebuilt", maze->lights.size(), maze->cells.size(), 3, maze->cells.size(),
                     std::string(stageNames.size() - 1, ','));
         tick();
     }
@@ -644,9 +660,14 @@ int runBench(const BenchOptions& options) {
        << " edits; \"held\": the previous answer is still held (as the editor does), so the "
           "Relighter updates another mesh than the one that answer shows. Stage columns are "
           "medians in ms.\n\n"
-       << "| edit | held | median ms | vs full rebuild | layout | mesh | scene | visibility | "
-          "direct | operators | project | propagate | reconstruct |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
+       << "\"gi\": local updates the cells the edit reaches from the "
+          "last answer's bounce-loop state (the default), full runs the bounce loop over the "
+          "whole level (`local_update` false).\n\n"
+       << "| edit | held | gi | cells updated | median ms | vs full rebuild | layout | mesh | "
+          "scene | visibility | direct | operators | carry | project | propagate | reconstruct "
+          "|\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | "
+          "--- | --- |\n"
        << latencyMd.str();
     md << "\nTotal bench time " << fmt(msSince(start) / 1000) << " s.\n";
     if (Status s = writeFileAtomically(dir + "/summary.md", md.str()); !s)

@@ -239,6 +239,15 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         for (const Link& l : m_links)
             sorted[start[destination(l)]++] = l;
         m_links = std::move(sorted);
+        // Where the links into each cell start (they are sorted by destination cell).
+        m_groupBase.assign(m_groups.size() + 1, 0);
+        for (std::size_t g = 0; g < m_groups.size(); ++g)
+            m_groupBase[g + 1] = m_groupBase[g] + static_cast<int>(m_groups[g].cells.size());
+        m_linksInto.assign(static_cast<std::size_t>(m_groupBase.back()) + 1, 0);
+        for (const Link& l : m_links)
+            ++m_linksInto[static_cast<std::size_t>(m_groupBase[l.toGroup] + l.toCell) + 1];
+        for (std::size_t i = 1; i < m_linksInto.size(); ++i)
+            m_linksInto[i] += m_linksInto[i - 1];
     }
     // Slices of about 256 links, cut only between destination cells.
     constexpr std::size_t kLinkSlice = 256;
@@ -328,7 +337,7 @@ bool MrtSolver::allGrey() const {
 
 MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel,
                              bool keepState, const std::vector<std::uint8_t>* litCells,
-                             std::vector<Vec3> storage) const {
+                             std::vector<Vec3> storage, WarmState* keep) const {
     MRT_CHECK(direct.size() == m_mesh.vertices().size(), "%zu direct values for %zu vertices",
               direct.size(), m_mesh.vertices().size());
     MRT_CHECK(!singleChannel || allGrey(), "a single channel needs grey albedo everywhere");
@@ -455,7 +464,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             // Carry the fields along the links: slices of links with distinct destinations
             // in parallel, every channel of a link at once.
             forRange(m_linkSlices.size() - 1, [&](std::size_t sb, std::size_t se) {
-                Eigen::VectorXf field(f);
                 for (std::size_t i = m_linkSlices[sb]; i < m_linkSlices[se]; ++i) {
                     const Link& l = m_links[i];
                     const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
@@ -468,28 +476,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                         float* to = incoming[l.toGroup].col(col).data() + l.toSlot * f;
                         float* also =
                             carried ? arrived[l.toGroup].col(col).data() + l.toSlot * f : nullptr;
-                        if (l.through < 0) {
-                            for (int r = 0; r < f; ++r)
-                                to[r] += from[r];
-                            if (also)
-                                for (int r = 0; r < f; ++r)
-                                    also[r] += from[r];
-                            continue;
-                        }
-                        if (f == 16) // the default field size: a fixed-size, unrolled product
-                                     // (lazyProduct: no call into the general GEMV kernel)
-                            field.noalias() =
-                                Eigen::Map<const Eigen::Matrix<float, 16, 16>>(
-                                    m_composed[l.through].data())
-                                    .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
-                        else
-                            field.noalias() =
-                                m_composed[l.through] * Eigen::Map<const Eigen::VectorXf>(from, f);
-                        for (int r = 0; r < f; ++r)
-                            to[r] += field[r];
-                        if (also)
-                            for (int r = 0; r < f; ++r)
-                                also[r] += field[r];
+                        applyLink(l, from, to, also);
                     }
                 }
             });
@@ -538,22 +525,78 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             e.noalias() = rec.leftCols(g.k) * xs;
         for (int col = 0; col < t.count; ++col) {
             const int j = (t.begin + col) % m, c = (t.begin + col) / m;
-            Vec3* out = result.indirect.data() + m_mesh.cellFirstVertex(g.cells[j]);
-            const float* v = e.col(col).data();
-            if (singleChannel)
-                for (int i = 0; i < n; ++i)
-                    out[i] = {v[i], v[i], v[i]};
-            else
-                for (int i = 0; i < n; ++i)
-                    out[i][c] = v[i];
+            writeIndirect(result.indirect, g.cells[j], c, singleChannel, e.col(col).data());
         }
     });
     result.timings.reconstruct = msSince(start);
 
     // Keep each cell's final state for probes (a few thousand small vectors: skipped when
-    // nothing reads them).
-    if (!keepState)
-        return result;
+    // nothing reads them), and the bounce loop's state for the next layout's update().
+    if (keepState)
+        keepCellState(result, x, singleChannel);
+    if (keep) {
+        keep->channels = channels;
+        keep->cellSlot = m_cellSlot;
+        keep->groupCells.clear();
+        keep->sentNorm2 = 0;
+        for (int gi = 0; gi < groups; ++gi) {
+            const int m = static_cast<int>(m_groups[gi].cells.size());
+            keep->groupCells.push_back(m);
+            if (exchange)
+                keep->sentNorm2 += sent[gi].leftCols(channels * m).squaredNorm();
+        }
+        keep->y0 = std::move(y0);
+        keep->x = std::move(x);
+        keep->notified = sent;
+        keep->sent = std::move(sent);
+    }
+    return result;
+}
+
+void MrtSolver::applyLink(const Link& l, const float* from, float* to, float* also) const {
+    const int f = m_fieldSize;
+    if (l.through < 0) {
+        for (int r = 0; r < f; ++r)
+            to[r] += from[r];
+        if (also)
+            for (int r = 0; r < f; ++r)
+                also[r] += from[r];
+        return;
+    }
+    float field[64];
+    if (f == 16) { // the default field size: a fixed-size, unrolled product (lazyProduct: no
+                   // call into the general GEMV kernel)
+        Eigen::Map<Eigen::Matrix<float, 16, 1>>(field).noalias() =
+            Eigen::Map<const Eigen::Matrix<float, 16, 16>>(m_composed[l.through].data())
+                .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
+    } else {
+        MRT_CHECK(f <= 64, "field size %d", f);
+        Eigen::Map<Eigen::VectorXf>(field, f).noalias() =
+            m_composed[l.through] * Eigen::Map<const Eigen::VectorXf>(from, f);
+    }
+    for (int r = 0; r < f; ++r)
+        to[r] += field[r];
+    if (also)
+        for (int r = 0; r < f; ++r)
+            also[r] += field[r];
+}
+
+void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,
+                              const float* values) const {
+    Vec3* o = out.data() + m_mesh.cellFirstVertex(cell);
+    const int n = m_mesh.cellVertexCount(cell);
+    if (single)
+        for (int i = 0; i < n; ++i)
+            o[i] = {values[i], values[i], values[i]};
+    else
+        for (int i = 0; i < n; ++i)
+            o[i][channel] = values[i];
+}
+
+void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,
+                              bool singleChannel) const {
+    const int f = m_fieldSize;
+    const bool exchange = m_settings.depth > 0;
     const std::size_t cells = m_cellSlot.size();
     result.coefficients.resize(cells * 3);
     result.incomingFields.resize(cells * 12);
@@ -572,7 +615,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                         x[gi].col(col).segment(g.k + g.slot[s] * f, f);
         }
     }
-    return result;
 }
 
 } // namespace mrt

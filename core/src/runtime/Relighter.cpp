@@ -9,6 +9,7 @@
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
 #include "mrt/transport/TransferMatrix.h"
+#include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
 #include <chrono>
@@ -81,6 +82,17 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
             return Error{context + ".bounce_tolerance: expected a number in (0, 0.5]"};
         base.bounceTolerance = t.get<double>();
     }
+    if (json.contains("local_update")) {
+        if (!json["local_update"].is_boolean())
+            return Error{context + ".local_update: expected true or false"};
+        base.localUpdate = json["local_update"].get<bool>();
+    }
+    if (json.contains("update_tolerance")) {
+        const Json& t = json["update_tolerance"];
+        if (!t.is_number() || !(t.get<double>() > 0) || t.get<double>() > 0.5)
+            return Error{context + ".update_tolerance: expected a number in (0, 0.5]"};
+        base.updateTolerance = t.get<double>();
+    }
     return base;
 }
 
@@ -94,6 +106,7 @@ Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
     mrt.depth = settings.depth;
     mrt.carry = settings.carry;
     mrt.tolerance = settings.bounceTolerance;
+    mrt.updateTolerance = settings.updateTolerance;
     return mrt;
 }
 
@@ -220,6 +233,7 @@ struct Relighter::State {
     struct Layout {
         std::shared_ptr<LevelMesh> mesh;
         std::unique_ptr<RayScene> scene;
+        std::string key; ///< layoutKey of what the mesh holds
     };
     std::vector<Layout> layouts;
     int current = -1; ///< index into layouts of the current layout's mesh
@@ -234,26 +248,60 @@ struct Relighter::State {
     /// Probes for the current solver; replaced rather than updated while a result holds them.
     std::shared_ptr<LightProbes> probes;
     std::string solverKey;
+    /// The bounce loop's state after the last MRT answer (`warmFor`; compared, never
+    /// dereferenced), where the next update() starts.
+    MrtSolver::WarmState warm;
+    const LevelLighting* warmFor = nullptr;
+    std::string warmKey; ///< the settings it was computed with
     /// The last answer and what it was for.
     std::shared_ptr<const LevelLighting> last;
     std::string lastKey;
+    /// What an answer's vectors hold, per cell of its layout: where the cell's vertices start
+    /// (and the end), its grid position, and a stamp naming the relight that last wrote its
+    /// values. Equal stamps at the same position mean equal values: a relight that does not
+    /// write a cell keeps its values and stamp.
+    struct Record {
+        std::vector<int> first;
+        std::vector<std::int64_t> at; ///< (x, z) packed, see packed()
+        std::vector<std::uint64_t> stamps;
+        std::uint64_t newest = 0; ///< the stamp of the relight that made it
+    };
+    static std::int64_t packed(int x, int z) {
+        return (static_cast<std::int64_t>(x) << 32) ^ static_cast<std::uint32_t>(z);
+    }
     /// Answers handed out before: one no caller holds any more lends its vectors to the next
-    /// (a level's per-vertex vectors are megabytes; fresh ones cost page faults every edit).
-    std::vector<std::shared_ptr<LevelLighting>> answers;
+    /// (a level's per-vertex vectors are megabytes; fresh ones cost page faults every edit),
+    /// which copies only the cells whose values differ from the last answer's.
+    struct Answer {
+        std::shared_ptr<LevelLighting> lighting;
+        Record record;
+    };
+    std::vector<Answer> answers;
+    Record lastRecord; ///< of `last`
+    std::uint64_t nextStamp = 1;
 
-    std::shared_ptr<LevelLighting> freshAnswer() {
-        for (auto& a : answers)
-            if (a.use_count() == 1) {
-                std::vector<Vec3> direct = std::move(a->direct), indirect = std::move(a->indirect);
-                *a = LevelLighting{};
-                a->direct = std::move(direct);
-                a->indirect = std::move(indirect);
-                return a;
+    /// An answer to fill and what its vectors hold: of those no caller holds, the newest
+    /// (the fewest cells written since).
+    std::pair<std::shared_ptr<LevelLighting>, Record> freshAnswer() {
+        Answer* newest = nullptr;
+        for (Answer& a : answers)
+            if (a.lighting.use_count() == 1 &&
+                (!newest || a.record.newest > newest->record.newest))
+                newest = &a;
+        if (Answer* a = newest) {
+            {
+                LevelLighting& l = *a->lighting;
+                std::vector<Vec3> direct = std::move(l.direct), indirect = std::move(l.indirect);
+                l = LevelLighting{};
+                l.direct = std::move(direct);
+                l.indirect = std::move(indirect);
+                return {a->lighting, std::move(a->record)};
             }
+        }
         auto a = std::make_shared<LevelLighting>();
         if (answers.size() < 3)
-            answers.push_back(a);
-        return a;
+            answers.push_back({a, {}});
+        return {a, {}};
     }
 };
 
@@ -275,10 +323,11 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
     char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %s",
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
-                  settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance, settings.bounceTolerance,
-                  dir.c_str());
+                  settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance,
+                  settings.bounceTolerance, settings.localUpdate ? 1 : 0,
+                  settings.updateTolerance, dir.c_str());
     const std::string fullKey = layout + lightsKey(level.lights) + settingsText;
     if (state.last && state.lastKey == fullKey) {
         auto same = std::make_shared<LevelLighting>(*state.last);
@@ -293,9 +342,35 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         return std::shared_ptr<const LevelLighting>(same);
     }
 
-    state.last.reset(); // replaced below; unless a caller holds it, its mesh may be the one to
-                        // update and its vectors lent
-    std::shared_ptr<LevelLighting> lighting = state.freshAnswer();
+    // The last answer: after an edit its vertex values are where this one starts, so it is
+    // held until they are carried over. What of its mesh they need (cell offsets and
+    // positions) is copied first: when no caller holds the answer, its mesh may be the one
+    // updated in place below.
+    std::shared_ptr<const LevelLighting> previous = std::move(state.last);
+    // Answers no caller holds keep only their vectors (to lend): their meshes are free.
+    for (State::Answer& a : state.answers)
+        if (a.lighting.use_count() == 1)
+            a.lighting->mesh.reset();
+    std::vector<int> previousFirst;               // previous mesh: cell -> first vertex, + end
+    std::vector<std::pair<int, int>> previousAt;  // previous mesh: cell -> grid position
+    if (previous && previous->mesh) {
+        const LevelMesh& pm = *previous->mesh;
+        previousFirst.resize(static_cast<std::size_t>(pm.cellCount()) + 1);
+        previousAt.resize(static_cast<std::size_t>(pm.cellCount()));
+        for (int c = 0; c <= pm.cellCount(); ++c)
+            previousFirst[static_cast<std::size_t>(c)] =
+                c < pm.cellCount() ? pm.cellFirstVertex(c)
+                                   : static_cast<int>(pm.vertices().size());
+        for (int c = 0; c < pm.cellCount(); ++c)
+            previousAt[static_cast<std::size_t>(c)] = {pm.grid().cellX(c), pm.grid().cellZ(c)};
+        // Ours alone (held here and maybe in `answers`): release its mesh. The answer was
+        // made non-const (freshAnswer) and no caller can see it any more.
+        const long inAnswers = std::count_if(state.answers.begin(), state.answers.end(),
+                                             [&](const auto& a) { return a.lighting == previous; });
+        if (previous.use_count() == 1 + inAnswers)
+            const_cast<LevelLighting&>(*previous).mesh.reset();
+    }
+    auto [lighting, lent] = state.freshAnswer();
     lighting->method = settings.method;
     Json skipped = Json::array();
 
@@ -308,26 +383,29 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     bool incremental = false;
     int rewrittenCells = 0, droppedCells = 0; // new or changed now; gone or changed since
     if (layoutChanged) {
-        const LevelMesh* previous =
+        const LevelMesh* previousMesh =
             state.current >= 0 ? state.layouts[state.current].mesh.get() : nullptr;
-        incremental = previous && previous->resolution() == resolution &&
-                      previous->cellSize() == level.cellSize;
+        incremental = previousMesh && previousMesh->resolution() == resolution &&
+                      previousMesh->cellSize() == level.cellSize;
         if (incremental) {
-            kept = previous->unchangedCells(level);
-            newOf.assign(static_cast<std::size_t>(previous->cellCount()), -1);
+            kept = previousMesh->unchangedCells(level);
+            newOf.assign(static_cast<std::size_t>(previousMesh->cellCount()), -1);
             for (std::size_t c = 0; c < kept.size(); ++c)
                 if (kept[c] >= 0)
                     newOf[static_cast<std::size_t>(kept[c])] = static_cast<int>(c);
             rewrittenCells = static_cast<int>(std::count(kept.begin(), kept.end(), -1));
             droppedCells = static_cast<int>(std::count(newOf.begin(), newOf.end(), -1));
         }
-        // A mesh no answer holds: the current one first (its diff is the smallest).
+        // A mesh no answer holds: one that already holds this layout (an undo goes back to
+        // the layout before), else the current one (its diff is the smallest), else any.
         int slot = -1;
-        for (int pass = 0; pass < 2 && slot < 0; ++pass)
+        for (int pass = 0; pass < 3 && slot < 0; ++pass)
             for (int i = 0; i < static_cast<int>(state.layouts.size()); ++i) {
                 const auto& m = state.layouts[i].mesh;
-                if ((pass == 0) != (i == state.current) || m.use_count() != 1 ||
-                    m->resolution() != resolution || m->cellSize() != level.cellSize)
+                if (m.use_count() != 1 || m->resolution() != resolution ||
+                    m->cellSize() != level.cellSize ||
+                    (pass == 0 && state.layouts[i].key != layout) ||
+                    (pass == 1 && i != state.current))
                     continue;
                 slot = i;
                 break;
@@ -361,6 +439,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             }
         }
         state.current = slot;
+        state.layouts[slot].key = layout;
         state.layout = layout;
         tMesh = Clock::now();
         const LevelGrid& grid = state.layouts[slot].mesh->grid();
@@ -383,7 +462,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     // their contribution, also across a layout edit that none of their rays can see.
     t = Clock::now();
     std::vector<std::pair<Light, LightContribution>> contributions;
-    int recomputed = 0, updated = 0, litCells = 0, computedCells = 0;
+    int recomputed = 0, updated = 0, litCells = 0, computedCells = 0, summedCells = 0;
+    const std::size_t cellCount = static_cast<std::size_t>(mesh.cellCount());
     if (layoutChanged && !incremental)
         state.lights.clear();
     // After an edit, a cell keeps a light's values when it is unchanged and sees no changed
@@ -394,14 +474,29 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         for (int c : state.visibility->recomputed())
             unchangedOf[static_cast<std::size_t>(c)] = -1;
     }
+    // For carrying the last answer's sums over: the lights kept must keep their order, and
+    // the cells each changed light touched (now; and in the previous layout) are summed again.
+    std::vector<int> order(state.lights.size()); // state.lights entry -> its previous position
+    for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = static_cast<int>(i);
+    bool lightsInOrder = true;
+    int lastKept = -1;
+    auto keepOrder = [&](std::size_t entry) {
+        lightsInOrder = lightsInOrder && order[entry] > lastKept;
+        lastKept = order[entry];
+        order.erase(order.begin() + static_cast<long>(entry));
+    };
+    std::vector<std::pair<std::vector<int>, std::vector<int>>> touchedCells;
     for (const Light& light : level.lights) {
         auto it = std::find_if(state.lights.begin(), state.lights.end(),
                                [&](const auto& e) { return sameLight(e.first, light); });
         const bool same = it != state.lights.end();
+        const std::size_t entry = static_cast<std::size_t>(it - state.lights.begin());
         if (same && (!layoutChanged || carryOver(it->second, light, mesh.grid(),
                                                  *state.visibility, mesh.cellSize(), newOf))) {
             contributions.push_back(std::move(*it));
             state.lights.erase(it);
+            keepOrder(entry);
         } else {
             const std::vector<int> cells =
                 cellsLitBy(light, mesh.grid(), *state.visibility, mesh.cellSize());
@@ -419,25 +514,139 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                                                                    &computed));
                 computedCells += computed;
                 ++updated;
+                // Touched: the cells computed, and those its reach gained or lost.
+                std::vector<char> had(cellCount, 0), has(cellCount, 0);
+                for (int p : it->second.cells)
+                    if (const int c = newOf[static_cast<std::size_t>(p)]; c >= 0)
+                        had[static_cast<std::size_t>(c)] = 1;
+                std::pair<std::vector<int>, std::vector<int>> touched;
+                for (std::size_t c = 0; c < cells.size(); ++c) {
+                    has[static_cast<std::size_t>(cells[c])] = 1;
+                    if (previousOf[c] < 0 || !had[static_cast<std::size_t>(cells[c])])
+                        touched.first.push_back(cells[c]);
+                }
+                for (int p : it->second.cells)
+                    if (const int c = newOf[static_cast<std::size_t>(p)];
+                        c >= 0 && !has[static_cast<std::size_t>(c)])
+                        touched.first.push_back(c);
+                touchedCells.push_back(std::move(touched));
+                state.lights.erase(it);
+                keepOrder(entry);
             } else {
                 contributions.emplace_back(light,
                                            computeLightContribution(mesh, scene, light, cells));
                 computedCells += static_cast<int>(cells.size());
                 ++recomputed;
+                touchedCells.push_back({cells, {}});
             }
         }
         litCells += static_cast<int>(contributions.back().second.cells.size());
     }
+    // Cells whose sum of lights may differ from the last answer's: new or changed cells, the
+    // cells of lights computed again, added or gone, and those an update computed or a
+    // light's reach gained or lost. Every other cell's sum has the same terms in the same
+    // order, so the last answer's values are that sum bit for bit.
+    std::vector<int> previousOfCell(cellCount); // cell -> its previous index, -1 when changed
+    for (std::size_t c = 0; c < cellCount; ++c)
+        previousOfCell[c] = incremental ? kept[c] : (layoutChanged ? -1 : static_cast<int>(c));
+    std::vector<std::uint8_t> directChanged(cellCount, 0);
+    for (std::size_t c = 0; c < cellCount; ++c)
+        directChanged[c] = previousOfCell[c] < 0;
+    auto markNew = [&](int c) { directChanged[static_cast<std::size_t>(c)] = 1; };
+    auto markPrevious = [&](int p) { // a cell of the previous layout, where it is now
+        const int c = layoutChanged ? (incremental ? newOf[static_cast<std::size_t>(p)] : -1) : p;
+        if (c >= 0)
+            markNew(c);
+    };
+    for (const auto& [light, contribution] : state.lights) // gone, moved or changed
+        for (int p : contribution.cells)
+            markPrevious(p);
+    for (const auto& [cells, previousCells] : touchedCells) {
+        for (int c : cells)
+            markNew(c);
+        for (int p : previousCells)
+            markPrevious(p);
+    }
+    const bool carryDirect = previous && !previousFirst.empty() && lightsInOrder &&
+                             previous->direct.size() ==
+                                 static_cast<std::size_t>(previousFirst.back()) &&
+                             (!layoutChanged || incremental);
     state.lights = std::move(contributions);
-    lighting->direct.assign(mesh.vertices().size(), Vec3{});
-    for (const auto& [light, contribution] : state.lights) {
-        std::size_t k = 0;
-        for (int cell : contribution.cells) {
-            Vec3* d = lighting->direct.data() + mesh.cellFirstVertex(cell);
-            for (int i = 0; i < mesh.cellVertexCount(cell); ++i)
-                d[i] += contribution.values[k++];
+    // The lent vectors hold an older answer's values: a kept cell needs the last answer's
+    // copied unless the lent ones are the same (same stamp at the same position and offset:
+    // a cell no relight since wrote, or the layout an erase and its undo went back to).
+    std::vector<std::uint8_t> lentValid(cellCount, 0);
+    int copiedCells = 0;
+    if (carryDirect && state.lastRecord.stamps.size() + 1 == previousFirst.size()) {
+        std::vector<std::pair<std::int64_t, int>> lentAt; // position -> lent cell, sorted
+        for (std::size_t c = 0; c < lent.at.size(); ++c)
+            lentAt.emplace_back(lent.at[c], static_cast<int>(c));
+        std::sort(lentAt.begin(), lentAt.end());
+        for (std::size_t c = 0; c < cellCount; ++c) {
+            const int p = previousOfCell[c];
+            if (p < 0)
+                continue;
+            const std::int64_t at = State::packed(mesh.grid().cellX(static_cast<int>(c)),
+                                                  mesh.grid().cellZ(static_cast<int>(c)));
+            const auto it = std::lower_bound(lentAt.begin(), lentAt.end(), std::make_pair(at, -1));
+            if (it == lentAt.end() || it->first != at)
+                continue;
+            const std::size_t l = static_cast<std::size_t>(it->second);
+            lentValid[c] = lent.stamps[l] == state.lastRecord.stamps[static_cast<std::size_t>(p)] &&
+                           lent.first[l] == mesh.cellFirstVertex(static_cast<int>(c)) &&
+                           lent.first[l + 1] - lent.first[l] ==
+                               mesh.cellVertexCount(static_cast<int>(c));
         }
     }
+    // Copy the last answer's values of the kept cells the lent vectors lack (on the worker
+    // threads: after an erase in the middle that is half the level).
+    auto startFromPrevious = [&](const std::vector<Vec3>& from, std::vector<Vec3>& to,
+                                 const std::vector<std::uint8_t>* written) {
+        to.resize(mesh.vertices().size());
+        std::vector<int> copy;
+        for (std::size_t c = 0; c < cellCount; ++c)
+            if (previousOfCell[c] >= 0 && !lentValid[c] && !(written && (*written)[c]))
+                copy.push_back(static_cast<int>(c));
+        copiedCells = std::max(copiedCells, static_cast<int>(copy.size()));
+        auto body = [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const int c = copy[i];
+                const int p = previousOfCell[static_cast<std::size_t>(c)];
+                std::copy(from.begin() + previousFirst[static_cast<std::size_t>(p)],
+                          from.begin() + previousFirst[static_cast<std::size_t>(p) + 1],
+                          to.begin() + mesh.cellFirstVertex(c));
+            }
+        };
+        if (copy.size() >= 64)
+            parallelFor(copy.size(), 16, body);
+        else
+            body(0, copy.size());
+    };
+    std::vector<int> writtenCells; // cells this answer writes over the previous one's values
+    if (carryDirect) {
+        startFromPrevious(previous->direct, lighting->direct, &directChanged);
+        for (std::size_t c = 0; c < cellCount; ++c)
+            if (directChanged[c]) {
+                writtenCells.push_back(static_cast<int>(c));
+                std::fill_n(lighting->direct.begin() + mesh.cellFirstVertex(static_cast<int>(c)),
+                            mesh.cellVertexCount(static_cast<int>(c)), Vec3{});
+            }
+        summedCells = static_cast<int>(writtenCells.size());
+    } else {
+        lighting->direct.assign(mesh.vertices().size(), Vec3{});
+        std::fill(directChanged.begin(), directChanged.end(), 1);
+        summedCells = static_cast<int>(cellCount);
+    }
+    for (const auto& [light, contribution] : state.lights)
+        for (std::size_t i = 0; i < contribution.cells.size(); ++i) {
+            const int cell = contribution.cells[i];
+            if (!directChanged[static_cast<std::size_t>(cell)])
+                continue;
+            Vec3* d = lighting->direct.data() + mesh.cellFirstVertex(cell);
+            const Vec3* v = contribution.values.data() + contribution.starts[i];
+            for (int k = 0; k < mesh.cellVertexCount(cell); ++k)
+                d[k] += v[k];
+        }
     lighting->stages["direct"] = msSince(t);
     if (recomputed + updated < static_cast<int>(level.lights.size()))
         skipped.push_back("direct: " + std::to_string(level.lights.size() - recomputed - updated) +
@@ -445,7 +654,6 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     if (updated > 0)
         skipped.push_back("direct: " + std::to_string(updated) +
                           " lights near the edit recomputed only in the cells that see it");
-    const std::size_t cellCount = static_cast<std::size_t>(mesh.cellCount());
     if (!level.lights.empty() &&
         static_cast<std::size_t>(litCells) < level.lights.size() * cellCount)
         skipped.push_back("direct: cells no straight line reaches from a light");
@@ -455,6 +663,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                    {"recomputed", recomputed},
                    {"updated", updated},
                    {"cells_computed", computedCells},
+                   {"cells_summed", summedCells},
                    {"cells_lit", litCells},
                    {"cells_total", level.lights.size() * cellCount}}},
                  {"probes", !level.objects.empty()}};
@@ -463,7 +672,11 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                         {"cells_dropped", droppedCells},
                         {"visibility_recomputed", state.visibility->recomputed().size()}};
 
+    // The indirect light was written only in writtenCells (else everywhere); so was the
+    // direct light, when it was carried over.
+    bool wroteOnly = false;
     if (settings.method == RelightMethod::Reference) {
+        state.warmFor = nullptr;
         t = Clock::now();
         TransferMatrix transfer(mesh, scene);
         lighting->stages["transfer"] = msSince(t);
@@ -516,8 +729,40 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         for (const auto& [light, contribution] : state.lights)
             for (int c : contribution.cells)
                 lit[static_cast<std::size_t>(c)] = 1;
-        MrtResult result = state.solver->relight(lighting->direct, single, !level.objects.empty(),
-                                                 &lit, std::move(lighting->indirect));
+        // After an edit, start from the last answer's bounce-loop state and update only what
+        // the change reaches; else relight the whole level.
+        const bool local = settings.localUpdate && carryDirect && state.warmFor == previous.get() &&
+                           state.warmKey == solverKey &&
+                           state.warm.channels == (single ? 1 : 3) &&
+                           previous->indirect.size() == previous->direct.size();
+        MrtResult result;
+        if (local) {
+            MrtSolver::Change change;
+            change.previousOf = previousOfCell;
+            change.directChanged = directChanged;
+            for (std::size_t c = 0; c < cellCount; ++c)
+                if (previousOfCell[c] < 0)
+                    change.positions.emplace_back(mesh.grid().cellX(static_cast<int>(c)),
+                                                  mesh.grid().cellZ(static_cast<int>(c)));
+            for (std::size_t p = 0; p < newOf.size(); ++p)
+                if (newOf[p] < 0)
+                    change.positions.push_back(previousAt[p]);
+            auto tCarry = Clock::now();
+            startFromPrevious(previous->indirect, lighting->indirect, nullptr);
+            lighting->stages["carry"] = msSince(tCarry);
+            result = state.solver->update(lighting->direct, single, !level.objects.empty(), &lit,
+                                          change, std::move(lighting->indirect), state.warm);
+            if (!result.fellBack) {
+                wroteOnly = true;
+                writtenCells.insert(writtenCells.end(), result.updatedCells.begin(),
+                                    result.updatedCells.end());
+            }
+        } else {
+            result = state.solver->relight(lighting->direct, single, !level.objects.empty(), &lit,
+                                           std::move(lighting->indirect), &state.warm);
+        }
+        state.warmFor = lighting.get();
+        state.warmKey = solverKey;
         lighting->indirect = std::move(result.indirect);
         lighting->stages["project"] = result.timings.project;
         lighting->stages["propagate"] = result.timings.propagate;
@@ -539,12 +784,45 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         plan["solver"] = solverRebuilt ? "rebuilt" : "reused";
         plan["bounce"] = {{"iterations", result.iterations},
                           {"tolerance", settings.bounceTolerance},
-                          {"converged", result.converged}};
+                          {"converged", result.converged},
+                          {"mode", !local ? "full" : (result.fellBack ? "fell_back" : "local")}};
+        if (local)
+            plan["bounce"]["update"] = {{"cells_updated", result.cellsUpdated},
+                                        {"cell_updates", result.cellUpdates},
+                                        {"rounds", result.iterations},
+                                        {"tolerance", settings.updateTolerance}};
     }
     if (level.objects.empty())
         skipped.push_back("probes: no dynamic objects");
     plan["skipped"] = skipped;
+    if (carryDirect)
+        plan["carried"] = {{"cells_copied", copiedCells},
+                           {"cells_written", static_cast<int>(writtenCells.size())},
+                           {"all_written", !wroteOnly}};
     lighting->plan = plan;
+    // What its vectors hold: the cells it wrote get a new stamp, the others keep theirs.
+    const std::uint64_t stamp = state.nextStamp++;
+    State::Record record;
+    record.first.resize(cellCount + 1);
+    record.at.resize(cellCount);
+    record.stamps.assign(cellCount, stamp);
+    record.newest = stamp;
+    std::vector<std::uint8_t> wrote(cellCount, wroteOnly ? 0 : 1);
+    for (int c : writtenCells)
+        wrote[static_cast<std::size_t>(c)] = 1;
+    for (std::size_t c = 0; c < cellCount; ++c) {
+        record.first[c] = mesh.cellFirstVertex(static_cast<int>(c));
+        record.at[c] = State::packed(mesh.grid().cellX(static_cast<int>(c)),
+                                     mesh.grid().cellZ(static_cast<int>(c)));
+        const int p = previousOfCell[c];
+        if (!wrote[c] && p >= 0)
+            record.stamps[c] = state.lastRecord.stamps[static_cast<std::size_t>(p)];
+    }
+    record.first[cellCount] = static_cast<int>(mesh.vertices().size());
+    for (State::Answer& a : state.answers)
+        if (a.lighting == lighting)
+            a.record = record;
+    state.lastRecord = std::move(record);
     lighting->milliseconds = msSince(start);
     state.last = lighting;
     state.lastKey = fullKey;

@@ -5,10 +5,13 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace mrt {
@@ -33,6 +36,14 @@ struct MrtSettings {
     /// of itself compared with 1e-4 (10 iterations).
     double tolerance = 1e-3;
     int maxIterations = 100;
+    /// update(): a cell tells the cells its light reaches to update again once what it sends
+    /// has changed by more than this, relative to the RMS of all sent fields. What is not
+    /// told is the update's residual: at most this fraction of the sent light per cell.
+    double updateTolerance = 1e-4;
+    /// update() relights the whole level instead once its cell updates would exceed this many
+    /// passes over the level: one cell at a time costs several times more per cell than the
+    /// whole loop's products over every cell of a variant at once.
+    double updatePasses = 3;
 };
 
 /// Stage timings of one relight, milliseconds.
@@ -54,6 +65,12 @@ struct MrtResult {
     /// Final incoming light field coefficients, [(cell * 3 + channel) * 4 + local side]; empty
     /// where the side is a wall or nothing arrives (depth 0).
     std::vector<Eigen::VectorXf> incomingFields;
+    /// After update(): cells whose vertices were written (their state or direct light was
+    /// computed again), cell updates over all rounds, and whether it gave up and relit all.
+    int cellsUpdated = -1;
+    int cellUpdates = 0;
+    bool fellBack = false;
+    std::vector<int> updatedCells; ///< after update() without falling back: the cells written
 };
 
 /// The modular runtime (DESIGN.md section 2). Per module, w = B_d+ e_d and
@@ -109,18 +126,50 @@ public:
     int neighbourLinks() const { return m_neighbourCount; }
     int throughLinks() const { return static_cast<int>(m_links.size()) - m_neighbourCount; }
 
+    /// The bounce loop's state after relight() or update(), kept so that the solver of the
+    /// next layout can start from it. Per group of the solver that made it (column c * m + j
+    /// is cell j's channel c): the state x, the projected direct light y0, the fields each
+    /// cell sends, and the sent fields its destinations last updated for.
+    struct WarmState {
+        std::vector<Eigen::MatrixXf> y0, x, sent, notified;
+        std::vector<std::pair<int, int>> cellSlot; ///< cell -> (group, index within group)
+        std::vector<int> groupCells;               ///< cells per group
+        int channels = 0;     ///< 1 or 3; 0: empty
+        double sentNorm2 = 0; ///< squared norm of every sent field: the scale of thresholds
+    };
+    /// What changed between the layout `WarmState` was made for and this solver's.
+    struct Change {
+        std::vector<int> previousOf; ///< cell -> its index before, -1 when new or changed
+        std::vector<std::uint8_t> directChanged; ///< cell -> 1 when its direct light may differ
+        /// Grid positions (x, z) where a cell appeared, went or changed: the links of every
+        /// cell within `depth` steps may differ.
+        std::vector<std::pair<int, int>> positions;
+    };
     /// Indirect irradiance at every vertex from the direct irradiance at every vertex. With
     /// `singleChannel` (allowed when allGrey() and the direct light is grey, r = g = b), only the
     /// first channel is computed and copied: exact, a third of the work. Without `keepState`
     /// the result has no coefficients and incoming fields (what only probes read).
     /// `litCells` (optional, one flag per cell) marks the cells that may have direct light:
     /// the others are known to be exactly zero and are not read. `storage` lends the result's
-    /// indirect vector (its capacity is reused: no fresh pages per relight).
+    /// indirect vector (its capacity is reused: no fresh pages per relight). `keep` (optional)
+    /// receives the bounce loop's state, for update() after the next edit.
     MrtResult relight(const std::vector<Vec3>& direct, bool singleChannel = false,
                       bool keepState = true, const std::vector<std::uint8_t>* litCells = nullptr,
-                      std::vector<Vec3> storage = {}) const;
+                      std::vector<Vec3> storage = {}, WarmState* keep = nullptr) const;
     /// True when every module variant has grey albedo (one operator for all channels).
     bool allGrey() const;
+
+    /// relight(), but starting from `state` (same settings, the previous layout's solver)
+    /// and computing again only the cells the change reaches: the cells whose direct light or
+    /// links changed update from what their sources send, and a cell whose sent fields then
+    /// change by more than updateTolerance (see MrtSettings) makes the cells it sends to update
+    /// in the next round. `indirect` holds the previous indirect light at this mesh's vertex
+    /// offsets for the kept cells; only the updated cells are written. Falls back to relight()
+    /// when the change reaches so far that updating cell by cell would cost more. `state`
+    /// becomes this layout's (updated in place when every kept cell keeps its column).
+    MrtResult update(const std::vector<Vec3>& direct, bool singleChannel, bool keepState,
+                     const std::vector<std::uint8_t>* litCells, const Change& change,
+                     std::vector<Vec3> indirect, WarmState& state) const;
 
     /// Arithmetic and memory traffic of one relight with `iterations` bounce iterations:
     /// floating-point operations (a multiply-add counts 2) and bytes read or written (operators
@@ -183,6 +232,16 @@ private:
         int count = 0;  ///< columns
     };
 
+    /// Light carried along link `l`: `from` (its source's sent field) is added to `to` and,
+    /// when not null, to `also` (what arrived at a link's end, carried on).
+    void applyLink(const Link& l, const float* from, float* to, float* also) const;
+    /// Writes `values` (cell's vertices, channel c; all three when `single`) into `out`.
+    void writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,
+                       const float* values) const;
+    /// Fills result.coefficients and incomingFields from the groups' states x.
+    void keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,
+                       bool singleChannel) const;
+
     /// The links leaving cell `a` of the grid, walked outwards up to `depth` cells.
     static std::vector<WorldLink> walkLinks(const LevelGrid& grid, int a, int depth);
 
@@ -199,6 +258,10 @@ private:
     /// that share no destination: the slices run in parallel without write conflicts.
     std::vector<Link> m_links;
     std::vector<std::size_t> m_linkSlices;
+    /// m_links[m_linksInto[b + j] .. m_linksInto[b + j + 1]) end at cell j of the group whose
+    /// first flat index is b = m_groupBase[group].
+    std::vector<int> m_groupBase;
+    std::vector<std::size_t> m_linksInto;
     int m_neighbourCount = 0;
 };
 

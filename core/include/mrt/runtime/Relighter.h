@@ -29,11 +29,15 @@ struct RelightSettings {
     std::string basis = "hybrid"; ///< "hybrid", "direct" or "indirect" (MRT)
     double tolerance = 1e-4;      ///< relative tolerance of the reference solve
     double bounceTolerance = 1e-3; ///< MRT: stop the bounce loop at this relative change
+    /// MRT: after an edit, update only the cells the change reaches, from the last answer's
+    /// bounce-loop state (MrtSolver::update); off: relight the whole level every time.
+    bool localUpdate = true;
+    double updateTolerance = 1e-4; ///< MRT: MrtSettings::updateTolerance
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
 /// Overlay the keys of `json` ("method", "resolution", "k", "depth", "carry", "basis",
-/// "tolerance", "bounce_tolerance")
+/// "tolerance", "bounce_tolerance", "local_update", "update_tolerance")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,

@@ -1,0 +1,143 @@
+// MrtSolver::update against relight: exact where nothing is approximated (no change; depth 0,
+// where cells exchange nothing), the whole relight when the change reaches too far.
+#include "TestLevels.h"
+
+#include "mrt/runtime/MrtSolver.h"
+#include "mrt/transport/DirectLight.h"
+#include "mrt/transport/RayScene.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+using namespace mrt;
+
+namespace {
+
+constexpr int kResolution = 4;
+
+double maxRelativeDifference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double maxValue = 0, maxDiff = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            maxValue = std::max(maxValue, std::abs(b[i][c]));
+            maxDiff = std::max(maxDiff, std::abs(a[i][c] - b[i][c]));
+        }
+    return maxValue > 0 ? maxDiff / maxValue : maxDiff;
+}
+
+/// The small maze, its direct light, and a change that keeps every cell.
+struct Scene {
+    Level level = test::smallMaze();
+    LevelMesh mesh{level, kResolution};
+    RayScene rays{mesh};
+    std::vector<Vec3> direct = computeDirectIrradiance(mesh, rays, level.lights);
+    MrtSolver::Change unchanged() const {
+        MrtSolver::Change c;
+        for (int i = 0; i < mesh.cellCount(); ++i)
+            c.previousOf.push_back(i);
+        c.directChanged.assign(static_cast<std::size_t>(mesh.cellCount()), 0);
+        return c;
+    }
+};
+
+} // namespace
+
+TEST(MrtUpdate, NothingChangedWritesNothing) {
+    Scene s;
+    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), MrtSettings{});
+    MrtSolver::WarmState state;
+    const MrtResult first = solver.relight(s.direct, false, false, nullptr, {}, &state);
+    EXPECT_EQ(state.channels, 3);
+    const MrtResult again =
+        solver.update(s.direct, false, false, nullptr, s.unchanged(), first.indirect, state);
+    EXPECT_EQ(again.cellsUpdated, 0);
+    EXPECT_EQ(again.iterations, 0);
+    EXPECT_FALSE(again.fellBack);
+    EXPECT_EQ(again.indirect, first.indirect); // bit for bit: nothing was written
+}
+
+TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
+    // Without exchange a cell's light is its own: updating one cell is the whole answer.
+    Scene s;
+    MrtSettings settings;
+    settings.depth = 0;
+    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
+    MrtSolver::WarmState state;
+    const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
+    std::vector<Vec3> brighter = s.direct;
+    const int cell = 2;
+    for (int i = 0; i < s.mesh.cellVertexCount(cell); ++i)
+        brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] =
+            brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] * 2.0;
+    MrtSolver::Change change = s.unchanged();
+    change.directChanged[cell] = 1;
+    const MrtResult updated =
+        solver.update(brighter, false, false, nullptr, change, before.indirect, state);
+    EXPECT_EQ(updated.cellsUpdated, 1);
+    EXPECT_EQ(updated.updatedCells, std::vector<int>{cell});
+    const MrtResult whole = solver.relight(brighter, false, false);
+    EXPECT_LE(maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+}
+
+TEST(MrtUpdate, BeyondItsBudgetItRelightsTheWholeLevel) {
+    Scene s;
+    MrtSettings settings;
+    settings.updatePasses = 0.5; // fewer updates than one pass over the level
+    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
+    MrtSolver::WarmState state;
+    const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
+    std::vector<Vec3> brighter = s.direct;
+    for (Vec3& v : brighter)
+        v = v * 3.0;
+    MrtSolver::Change change = s.unchanged();
+    change.directChanged.assign(change.directChanged.size(), 1); // every cell
+    const MrtResult updated =
+        solver.update(brighter, false, false, nullptr, change, before.indirect, state);
+    EXPECT_TRUE(updated.fellBack);
+    const MrtResult whole = solver.relight(brighter, false, false);
+    EXPECT_LE(maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+    // The state it leaves is the whole relight's: a further update with nothing changed
+    // writes nothing and keeps that answer.
+    const MrtResult again =
+        solver.update(brighter, false, false, nullptr, s.unchanged(), updated.indirect, state);
+    EXPECT_EQ(again.cellsUpdated, 0);
+    EXPECT_EQ(again.indirect, updated.indirect);
+}
+
+TEST(MrtUpdate, ADirectChangeUpdatedCellByCellStaysWithinTheBounceTolerance) {
+    // Brighten one cell's direct light: the update reaches further than that cell (light
+    // crosses modules) and ends within the bounce tolerance of the whole relight. Six cells
+    // are all within reach: the budget is raised so that the update runs to its end.
+    Scene s;
+    MrtSettings settings;
+    settings.updatePasses = 100;
+    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
+    MrtSolver::WarmState state;
+    const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
+    std::vector<Vec3> brighter = s.direct;
+    const int cell = 0;
+    for (int i = 0; i < s.mesh.cellVertexCount(cell); ++i)
+        brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] =
+            brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] * 2.0;
+    MrtSolver::Change change = s.unchanged();
+    change.directChanged[cell] = 1;
+    const MrtResult updated =
+        solver.update(brighter, false, false, nullptr, change, before.indirect, state);
+    EXPECT_FALSE(updated.fellBack);
+    EXPECT_GT(updated.cellsUpdated, 1);
+    EXPECT_GT(updated.iterations, 1);
+    MrtSettings tight = settings;
+    tight.tolerance = 1e-7;
+    const MrtSolver converged(s.level, s.mesh, test::sharedCache(kResolution), tight);
+    const MrtResult exact = converged.relight(brighter, false, false);
+    const MrtResult whole = solver.relight(brighter, false, false);
+    std::printf("max relative difference from the converged answer: whole loop %.2e, update "
+                "%.2e (%d cells, %d updates, %d rounds)\n",
+                maxRelativeDifference(whole.indirect, exact.indirect),
+                maxRelativeDifference(updated.indirect, exact.indirect), updated.cellsUpdated,
+                updated.cellUpdates, updated.iterations);
+    // No worse than the whole loop stopped at its tolerance, plus the update's residual.
+    EXPECT_LE(maxRelativeDifference(updated.indirect, exact.indirect),
+              maxRelativeDifference(whole.indirect, exact.indirect) + 1e-4);
+}
