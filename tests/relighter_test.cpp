@@ -312,3 +312,30 @@ TEST(Relighter, ALocalUpdateComputesOnlyTheCellsTheEditReaches) {
     level.lights[0].position.x += 0.05;
     check("move a light");
 }
+
+TEST(Relighter, AnUndoCopiesOnlyTheCellsTheEditWrote) {
+    // The editor holds the answer it shows. After an erase in the middle (every later cell
+    // moves down one index) and its undo, the lent vectors are the first answer's, with the
+    // same layout: only the cells the erase's relight wrote are copied, and the answer is
+    // the one a fresh relight gives.
+    const auto loaded = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze16.json");
+    ASSERT_TRUE(loaded) << loaded.error();
+    Level level = *loaded;
+    const RelightSettings s = mrtSettings(true);
+    Relighter live;
+    auto shown = *live.relight(level, s);
+    const std::size_t middle = level.cells.size() / 2;
+    const Cell erased = level.cells[middle];
+    level.cells.erase(level.cells.begin() + static_cast<long>(middle));
+    shown = *live.relight(level, s);
+    const int written = shown->plan["carried"]["cells_written"].get<int>();
+    level.cells.insert(level.cells.begin() + static_cast<long>(middle), erased);
+    shown = *live.relight(level, s);
+    ASSERT_EQ(shown->plan["bounce"]["mode"], "local");
+    const int copied = shown->plan["carried"]["cells_copied"].get<int>();
+    EXPECT_LE(copied, written);
+    EXPECT_LT(copied, static_cast<int>(level.cells.size()) / 4);
+    auto whole = fresh(level, mrtSettings());
+    EXPECT_EQ(shown->direct, whole->direct);
+    EXPECT_LE(relativeRms(shown->indirect, whole->indirect), 1e-3);
+}

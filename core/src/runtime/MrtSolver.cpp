@@ -1,5 +1,7 @@
 #include "mrt/runtime/MrtSolver.h"
 
+#include "runtime/ApplyLink.h"
+
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
@@ -551,34 +553,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         keep->sent = std::move(sent);
     }
     return result;
-}
-
-void MrtSolver::applyLink(const Link& l, const float* from, float* to, float* also) const {
-    const int f = m_fieldSize;
-    if (l.through < 0) {
-        for (int r = 0; r < f; ++r)
-            to[r] += from[r];
-        if (also)
-            for (int r = 0; r < f; ++r)
-                also[r] += from[r];
-        return;
-    }
-    float field[64];
-    if (f == 16) { // the default field size: a fixed-size, unrolled product (lazyProduct: no
-                   // call into the general GEMV kernel)
-        Eigen::Map<Eigen::Matrix<float, 16, 1>>(field).noalias() =
-            Eigen::Map<const Eigen::Matrix<float, 16, 16>>(m_composed[l.through].data())
-                .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
-    } else {
-        MRT_CHECK(f <= 64, "field size %d", f);
-        Eigen::Map<Eigen::VectorXf>(field, f).noalias() =
-            m_composed[l.through] * Eigen::Map<const Eigen::VectorXf>(from, f);
-    }
-    for (int r = 0; r < f; ++r)
-        to[r] += field[r];
-    if (also)
-        for (int r = 0; r < f; ++r)
-            also[r] += field[r];
 }
 
 void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,

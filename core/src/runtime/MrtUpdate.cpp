@@ -3,6 +3,8 @@
 
 #include "mrt/runtime/MrtSolver.h"
 
+#include "runtime/ApplyLink.h"
+
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
