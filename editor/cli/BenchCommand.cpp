@@ -521,9 +521,11 @@ int runBench(const BenchOptions& options) {
             };
             time("nothing changed", [](Level&, int) {}, held);
             time("move a light", [](Level& l, int) { l.lights[0].position.x += 0.01; }, held);
+            // A quarter turn each time: four layouts in turn, so no kept mesh already holds
+            // the next one (a half turn back and forth would be an undo).
             time("rotate a module", [](Level& l, int) {
                 Cell& c = l.cells[l.cells.size() / 2];
-                c.rotation = (c.rotation + 180) % 360;
+                c.rotation = (c.rotation + 90) % 360;
             }, held);
             // Place a dead end off the maze's edge, then take it away again (undo).
             Cell placed = maze->cells.front();
