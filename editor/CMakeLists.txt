@@ -9,6 +9,7 @@ add_executable(mrt
   cli/CacheFlags.cpp
   cli/ProgressBar.cpp
   cli/BenchCommand.cpp
+  cli/BenchSkips.cpp
 )
 target_include_directories(mrt PRIVATE cli)
 target_compile_definitions(mrt PRIVATE MRT_LEVELS_DIR="${PROJECT_SOURCE_DIR}/levels")

@@ -89,7 +89,7 @@ TEST(Relighter, EditsGiveWhatAFreshRelightGives) {
 
 namespace {
 
-/// Edits of every kind on a 4 x 3 level with four lights, the answers held for 0, 1 or 2
+/// Edits of every kind on a level with four lights, the answers held for 0, 1 or 2
 /// edits (the editor shows one while the next is computed), so the Relighter updates its
 /// current mesh, alternates between two, or builds a new one. Each answer against a fresh
 /// relight: equal (1e-6) on the exact path; with the local GI update, direct light bit for bit
@@ -103,13 +103,15 @@ void checkRandomLayoutEdits(bool local) {
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> kind(0, 4), turn(1, 3), type(0, kModuleTypeCount - 1);
     for (int hold = 0; hold < 3; ++hold) {
+        // The local update runs on levels of 64 cells or more: 9 x 8 there, 4 x 3 else.
+        const int w = local ? 9 : 4, d = local ? 8 : 3;
         Level level;
-        for (int z = 0; z < 3; ++z)
-            for (int x = 0; x < 4; ++x)
+        for (int z = 0; z < d; ++z)
+            for (int x = 0; x < w; ++x)
                 level.cells.push_back(test::cell(x, z, kAllModuleTypes[type(rng)], 90 * turn(rng)));
         for (int i = 0; i < 4; ++i)
-            level.lights.push_back(test::pointLight({2.0 + 4 * i, 2.5, 2.0 + 3 * (i % 3)},
-                                                    {10.0 + i, 10, 12}));
+            level.lights.push_back(test::pointLight(
+                {2.0 + 4 * i * (w / 4), 2.5, 2.0 + 3 * (i % 3) * (d / 3)}, {10.0 + i, 10, 12}));
         Relighter live;
         std::vector<std::shared_ptr<const LevelLighting>> held;
         int reusedLights = 0, updated = 0, partial = 0;
@@ -131,7 +133,7 @@ void checkRandomLayoutEdits(bool local) {
             else if (k == 3)
                 level.lights[step % 4].position.y = 1.0 + 0.1 * step;
             else
-                level.cells.push_back(test::cell(4 + step, 1, ModuleType::Cross, 0));
+                level.cells.push_back(test::cell(w + step, 1, ModuleType::Cross, 0));
             auto lit = *live.relight(level, s);
             const std::string where = "hold " + std::to_string(hold) + " step " +
                                       std::to_string(step) + " edit " + std::to_string(k);
@@ -158,6 +160,9 @@ void checkRandomLayoutEdits(bool local) {
                           maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
                     << where;
                 localUpdates += mode == "local";
+                // Every edit after the first relight, on 64 cells or more, updates locally.
+                if (step > 0 && mode != "none" && level.cells.size() >= 64)
+                    EXPECT_EQ(mode, "local") << where;
             }
             // After the first relight a changed layout is always followed, never rebuilt:
             // some mesh is always free (three kept, at most two held).
@@ -179,10 +184,11 @@ void checkRandomLayoutEdits(bool local) {
         // Some edits were out of some lights' sight: their direct light was carried over;
         // near others, cells that cannot see the edit kept their values.
         EXPECT_GT(reusedLights, 0) << "hold " << hold;
-        EXPECT_GT(partial, 0) << "hold " << hold;
+        if (!local) // the exact path on 4 x 3 covers it; 9 x 8 may see none by chance
+            EXPECT_GT(partial, 0) << "hold " << hold;
         EXPECT_GT(updated, 4) << "hold " << hold;
     }
-    if (local) // every edit but the first relight and an unchanged layout
+    if (local)
         EXPECT_GE(localUpdates, 25);
 }
 

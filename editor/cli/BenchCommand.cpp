@@ -1,4 +1,5 @@
 // mrt bench: what accuracy costs in time, measured side by side in one run.
+#include "BenchSkips.h"
 #include "CacheFlags.h"
 #include "Commands.h"
 #include "ExitCode.h"
@@ -311,7 +312,7 @@ int runBench(const BenchOptions& options) {
                                                             depths.size() + resolutions.size() +
                                                             tolerances.size()) +
                                        scaleSides.size() + sampleCounts.size() +
-                                       resolutions.size() + 2);
+                                       resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
     int done = 0;
     auto tick = [&] { bar.update(++done, steps); };
@@ -559,6 +560,23 @@ int runBench(const BenchOptions& options) {
         tick();
     }
 
+    // What each skip of the simulation plan saves, on the sample levels.
+    Csv skipsCsv("level,skip,exact,with_ms,without_ms,saved");
+    std::ostringstream skipsMd;
+    for (const std::string& name : levelNames) {
+        auto level = loadLevel(options.levelsDir + "/" + name + ".json");
+        if (!level)
+            return fail(kExitBadInput, level.error());
+        for (const SkipSaving& k : measureSkips(name, *level, cacheDir, quick ? 3 : 9)) {
+            const double saved = k.withMs > 0 ? k.withoutMs / k.withMs : 0;
+            skipsCsv.row(k.level, k.skip, k.exact, fmt(k.withMs), fmt(k.withoutMs), fmt(saved));
+            skipsMd << "| " << k.level << " | " << k.skip << " | " << k.exact << " | "
+                    << fmt(k.withMs) << " | " << fmt(k.withoutMs) << " | " << fmt(saved)
+                    << "x |\n";
+        }
+        tick();
+    }
+
     // Precompute cost against light samples and tessellation, from an empty cache each time.
     auto precomputeRun = [&](int samples, int resolution) {
         const std::string tmp = dir + "/precompute-cache";
@@ -607,7 +625,7 @@ int runBench(const BenchOptions& options) {
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
                              {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"},
-                             {&latency, "edit_latency.csv"}})
+                             {&latency, "edit_latency.csv"}, {&skipsCsv, "skips.csv"}})
         if (Status s = csv->write(dir + "/" + file); !s)
             return fail(kExitRuntime, s.error());
 
@@ -671,6 +689,16 @@ int runBench(const BenchOptions& options) {
        << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | "
           "--- | --- |\n"
        << latencyMd.str();
+    md << "\n## What each skip of the simulation plan saves (default settings, resolution 8)\n\n"
+       << "Medians in ms: \"with\" is what the Relighter does, \"without\" the same work in "
+          "full. \"exact\": the answer is the full path's (tests compare them to 1e-6 or bit for "
+          "bit); \"bounded\": the local GI update, within its stated tolerance (levels under 64 "
+          "cells run the whole loop: no row). A light moved and a layout edit run with the "
+          "previous answer held, as in the editor; the layout edit's GI row is the whole "
+          "relight.\n\n"
+       << "| level | skip | exact | with ms | without ms | saved |\n"
+       << "| --- | --- | --- | --- | --- | --- |\n"
+       << skipsMd.str();
     md << "\nTotal bench time " << fmt(msSince(start) / 1000) << " s.\n";
     if (Status s = writeFileAtomically(dir + "/summary.md", md.str()); !s)
         return fail(kExitRuntime, s.error());
@@ -705,7 +733,8 @@ int runBench(const BenchOptions& options) {
 
     std::printf("bench       %s in %.1f s; peak %.0f GFLOP/s, %.1f GB/s\n", dir.c_str(),
                 msSince(start) / 1000, peak.gflops, peak.gbPerS);
-    std::printf("wrote       relight.csv reference.csv scaling.csv precompute.csv summary.md%s\n",
+    std::printf("wrote       relight.csv reference.csv scaling.csv precompute.csv edit_latency.csv "
+                "skips.csv summary.md%s\n",
                 plotted ? " and PNG plots" : " (gnuplot not found: no plots)");
     return kExitOk;
 }

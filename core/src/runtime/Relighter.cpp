@@ -114,6 +114,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Levels with fewer cells relight the whole bounce loop after an edit (see its use).
+constexpr std::size_t kLocalUpdateMinCells = 64;
+
 double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -160,39 +163,6 @@ bool sameLight(const Light& a, const Light& b) {
            (a.type == LightType::Point ||
             (a.direction == b.direction && a.innerAngle == b.innerAngle &&
              a.outerAngle == b.outerAngle));
-}
-
-/// The cells whose closed square holds the light (a light on a side or corner is in all of
-/// them).
-std::vector<int> cellsHolding(const Light& light, const LevelGrid& grid, double cellSize) {
-    std::vector<int> out;
-    const double fx = light.position.x / cellSize, fz = light.position.z / cellSize;
-    const int x0 = static_cast<int>(std::floor(fx)), z0 = static_cast<int>(std::floor(fz));
-    for (int x = x0 - 1; x <= x0 + 1; ++x)
-        for (int z = z0 - 1; z <= z0 + 1; ++z) {
-            if (fx < x || fx > x + 1 || fz < z || fz > z + 1)
-                continue;
-            if (const int c = grid.cellAt(x, z); c >= 0)
-                out.push_back(c);
-        }
-    return out;
-}
-
-/// The cells a light can reach in a straight line: the potentially visible set of every cell
-/// whose closed square holds it; every cell when it is in none. Exact: a hidden cell gets no
-/// direct light at all.
-std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
-                            const CellVisibility& visibility, double cellSize) {
-    const std::vector<int> holding = cellsHolding(light, grid, cellSize);
-    std::vector<char> mark(static_cast<std::size_t>(grid.cellCount()), 0);
-    for (int c : holding)
-        for (int v : visibility.potentiallyVisible(c))
-            mark[static_cast<std::size_t>(v)] = 1;
-    std::vector<int> out;
-    for (int c = 0; c < grid.cellCount(); ++c)
-        if (holding.empty() || mark[static_cast<std::size_t>(c)])
-            out.push_back(c);
-    return out;
 }
 
 /// Carry a light's contribution over a layout edit: valid when the cells holding it are
@@ -731,7 +701,10 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                 lit[static_cast<std::size_t>(c)] = 1;
         // After an edit, start from the last answer's bounce-loop state and update only what
         // the change reaches; else relight the whole level.
-        const bool local = settings.localUpdate && carryDirect && state.warmFor == previous.get() &&
+        // Below 64 cells the whole loop takes well under a millisecond and an edit's light
+        // reaches most of the level: updating cell by cell does not pay (bench, skips.csv).
+        const bool local = settings.localUpdate && cellCount >= kLocalUpdateMinCells &&
+                           carryDirect && state.warmFor == previous.get() &&
                            state.warmKey == solverKey &&
                            state.warm.channels == (single ? 1 : 3) &&
                            previous->indirect.size() == previous->direct.size();

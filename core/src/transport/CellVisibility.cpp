@@ -4,6 +4,7 @@
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <set>
 
@@ -172,6 +173,34 @@ CellPairVisibility CellVisibility::classify(int a, int b) const {
                 return CellPairVisibility::Partial;
         }
     return CellPairVisibility::Clear;
+}
+
+std::vector<int> cellsHolding(const Light& light, const LevelGrid& grid, double cellSize) {
+    std::vector<int> out;
+    const double fx = light.position.x / cellSize, fz = light.position.z / cellSize;
+    const int x0 = static_cast<int>(std::floor(fx)), z0 = static_cast<int>(std::floor(fz));
+    for (int x = x0 - 1; x <= x0 + 1; ++x)
+        for (int z = z0 - 1; z <= z0 + 1; ++z) {
+            if (fx < x || fx > x + 1 || fz < z || fz > z + 1)
+                continue;
+            if (const int c = grid.cellAt(x, z); c >= 0)
+                out.push_back(c);
+        }
+    return out;
+}
+
+std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
+                            const CellVisibility& visibility, double cellSize) {
+    const std::vector<int> holding = cellsHolding(light, grid, cellSize);
+    std::vector<char> mark(static_cast<std::size_t>(grid.cellCount()), 0);
+    for (int c : holding)
+        for (int v : visibility.potentiallyVisible(c))
+            mark[static_cast<std::size_t>(v)] = 1;
+    std::vector<int> out;
+    for (int c = 0; c < grid.cellCount(); ++c)
+        if (holding.empty() || mark[static_cast<std::size_t>(c)])
+            out.push_back(c);
+    return out;
 }
 
 } // namespace mrt

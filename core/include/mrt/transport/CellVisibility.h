@@ -1,6 +1,7 @@
 #pragma once
 
 #include "mrt/geometry/LevelGrid.h"
+#include "mrt/level/Level.h"
 
 #include <cstdint>
 #include <vector>
@@ -48,5 +49,15 @@ private:
     std::vector<std::vector<int>> m_visible;
     std::vector<int> m_recomputed;
 };
+
+/// The cells whose closed square holds the light (a light on a side or corner is in all of
+/// them); none when it is outside every cell.
+std::vector<int> cellsHolding(const Light& light, const LevelGrid& grid, double cellSize);
+
+/// The cells a light can reach in a straight line: the potentially visible set of every cell
+/// whose closed square holds it; every cell when it is in none. Exact: a hidden cell gets no
+/// direct light at all.
+std::vector<int> cellsLitBy(const Light& light, const LevelGrid& grid,
+                            const CellVisibility& visibility, double cellSize);
 
 } // namespace mrt
