@@ -103,8 +103,8 @@ void checkRandomLayoutEdits(bool local) {
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> kind(0, 4), turn(1, 3), type(0, kModuleTypeCount - 1);
     for (int hold = 0; hold < 3; ++hold) {
-        // The local update runs on levels of 64 cells or more: 9 x 8 there, 4 x 3 else.
-        const int w = local ? 9 : 4, d = local ? 8 : 3;
+        // The local update runs on levels of 128 cells or more: 12 x 11 there, 4 x 3 else.
+        const int w = local ? 12 : 4, d = local ? 11 : 3;
         Level level;
         for (int z = 0; z < d; ++z)
             for (int x = 0; x < w; ++x)
@@ -160,8 +160,8 @@ void checkRandomLayoutEdits(bool local) {
                           maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
                     << where;
                 localUpdates += mode == "local";
-                // Every edit after the first relight, on 64 cells or more, updates locally.
-                if (step > 0 && mode != "none" && level.cells.size() >= 64)
+                // Every edit after the first relight, on 128 cells or more, updates locally.
+                if (step > 0 && mode != "none" && level.cells.size() >= 128)
                     EXPECT_EQ(mode, "local") << where;
             }
             // After the first relight a changed layout is always followed, never rebuilt:
@@ -184,7 +184,7 @@ void checkRandomLayoutEdits(bool local) {
         // Some edits were out of some lights' sight: their direct light was carried over;
         // near others, cells that cannot see the edit kept their values.
         EXPECT_GT(reusedLights, 0) << "hold " << hold;
-        if (!local) // the exact path on 4 x 3 covers it; 9 x 8 may see none by chance
+        if (!local) // the exact path on 4 x 3 covers it; 12 x 11 may see none by chance
             EXPECT_GT(partial, 0) << "hold " << hold;
         EXPECT_GT(updated, 4) << "hold " << hold;
     }

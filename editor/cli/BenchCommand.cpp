@@ -475,6 +475,9 @@ int runBench(const BenchOptions& options) {
             auto shown = relighter.relight(level, rs);
             if (!shown)
                 return;
+            if (!held) // a script's answers are dropped as soon as it has read them
+                shown = Result<std::shared_ptr<const LevelLighting>>(
+                    std::shared_ptr<const LevelLighting>());
             std::vector<double> ms;
             std::map<std::string, std::vector<double>> stages;
             Json plan;
@@ -692,7 +695,7 @@ int runBench(const BenchOptions& options) {
     md << "\n## What each skip of the simulation plan saves (default settings, resolution 8)\n\n"
        << "Medians in ms: \"with\" is what the Relighter does, \"without\" the same work in "
           "full. \"exact\": the answer is the full path's (tests compare them to 1e-6 or bit for "
-          "bit); \"bounded\": the local GI update, within its stated tolerance (levels under 64 "
+          "bit); \"bounded\": the local GI update, within its stated tolerance (levels under 128 "
           "cells run the whole loop: no row). A light moved and a layout edit run with the "
           "previous answer held, as in the editor; the layout edit's GI row is the whole "
           "relight.\n\n"

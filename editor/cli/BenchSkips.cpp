@@ -95,12 +95,12 @@ std::vector<SkipSaving> measureSkips(const std::string& name, const Level& level
                 shown = *lit; // held, as the editor holds what it shows
                 if (i == 0)
                     continue;
+                if (s == &local)
+                    directMs.push_back(shown->stages.value("direct", 0.0));
                 if (s == &local && bounceMode(*shown) != "local")
                     continue; // small levels run the whole loop anyway
                 (s == &local ? localGi : wholeGi)
                     .push_back(stageSum(*shown, {"project", "propagate", "reconstruct"}));
-                if (s == &local)
-                    directMs.push_back(shown->stages.value("direct", 0.0));
             }
         }
         LevelMesh mesh(level, kDefaultResolution);

@@ -115,7 +115,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 /// Levels with fewer cells relight the whole bounce loop after an edit (see its use).
-constexpr std::size_t kLocalUpdateMinCells = 64;
+constexpr std::size_t kLocalUpdateMinCells = 128;
 
 double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -701,7 +701,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                 lit[static_cast<std::size_t>(c)] = 1;
         // After an edit, start from the last answer's bounce-loop state and update only what
         // the change reaches; else relight the whole level.
-        // Below 64 cells the whole loop takes well under a millisecond and an edit's light
+        // Below 128 cells the whole loop takes a millisecond or two and an edit's light
         // reaches most of the level: updating cell by cell does not pay (bench, skips.csv).
         const bool local = settings.localUpdate && cellCount >= kLocalUpdateMinCells &&
                            carryDirect && state.warmFor == previous.get() &&
