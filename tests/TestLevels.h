@@ -11,6 +11,8 @@
 #include "mrt/transport/TransferMatrix.h"
 #include "TestCache.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -117,5 +119,28 @@ inline Solved solveLevel(const Level& level, int resolution, double tolerance = 
     s.solution = solveReference(transfer, albedos(s.mesh), s.direct, settings);
     return s;
 }
+
+/// RMS of a - b over the RMS of b, all channels.
+inline double relativeRms(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d2 = 0, b2 = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            d2 += (a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
+            b2 += b[i][c] * b[i][c];
+        }
+    return b2 > 0 ? std::sqrt(d2 / b2) : std::sqrt(d2);
+}
+
+/// Largest |a - b| over the largest |b|, all channels.
+inline double maxRelativeDifference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double maxValue = 0, maxDiff = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            maxValue = std::max(maxValue, std::abs(b[i][c]));
+            maxDiff = std::max(maxDiff, std::abs(a[i][c] - b[i][c]));
+        }
+    return maxValue > 0 ? maxDiff / maxValue : maxDiff;
+}
+
 
 } // namespace mrt::test

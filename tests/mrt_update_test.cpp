@@ -16,22 +16,21 @@ namespace {
 
 constexpr int kResolution = 4;
 
-double maxRelativeDifference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-    double maxValue = 0, maxDiff = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            maxValue = std::max(maxValue, std::abs(b[i][c]));
-            maxDiff = std::max(maxDiff, std::abs(a[i][c] - b[i][c]));
-        }
-    return maxValue > 0 ? maxDiff / maxValue : maxDiff;
-}
-
 /// The small maze, its direct light, and a change that keeps every cell.
 struct Scene {
     Level level = test::smallMaze();
     LevelMesh mesh{level, kResolution};
     RayScene rays{mesh};
     std::vector<Vec3> direct = computeDirectIrradiance(mesh, rays, level.lights);
+    /// The direct light with one cell's twice as bright.
+    std::vector<Vec3> brighterIn(int cell) const {
+        std::vector<Vec3> out = direct;
+        for (int i = 0; i < mesh.cellVertexCount(cell); ++i) {
+            Vec3& v = out[static_cast<std::size_t>(mesh.cellFirstVertex(cell) + i)];
+            v = v * 2.0;
+        }
+        return out;
+    }
     MrtSolver::Change unchanged() const {
         MrtSolver::Change c;
         for (int i = 0; i < mesh.cellCount(); ++i)
@@ -65,11 +64,8 @@ TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
     const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
     MrtSolver::WarmState state;
     const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
-    std::vector<Vec3> brighter = s.direct;
     const int cell = 2;
-    for (int i = 0; i < s.mesh.cellVertexCount(cell); ++i)
-        brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] =
-            brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] * 2.0;
+    const std::vector<Vec3> brighter = s.brighterIn(cell);
     MrtSolver::Change change = s.unchanged();
     change.directChanged[cell] = 1;
     const MrtResult updated =
@@ -77,7 +73,7 @@ TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
     EXPECT_EQ(updated.cellsUpdated, 1);
     EXPECT_EQ(updated.updatedCells, std::vector<int>{cell});
     const MrtResult whole = solver.relight(brighter, false, false);
-    EXPECT_LE(maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
 }
 
 TEST(MrtUpdate, BeyondItsBudgetItRelightsTheWholeLevel) {
@@ -96,7 +92,7 @@ TEST(MrtUpdate, BeyondItsBudgetItRelightsTheWholeLevel) {
         solver.update(brighter, false, false, nullptr, change, before.indirect, state);
     EXPECT_TRUE(updated.fellBack);
     const MrtResult whole = solver.relight(brighter, false, false);
-    EXPECT_LE(maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
     // The state it leaves is the whole relight's: a further update with nothing changed
     // writes nothing and keeps that answer.
     const MrtResult again =
@@ -115,11 +111,8 @@ TEST(MrtUpdate, ADirectChangeUpdatedCellByCellStaysWithinTheBounceTolerance) {
     const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
     MrtSolver::WarmState state;
     const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
-    std::vector<Vec3> brighter = s.direct;
     const int cell = 0;
-    for (int i = 0; i < s.mesh.cellVertexCount(cell); ++i)
-        brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] =
-            brighter[static_cast<std::size_t>(s.mesh.cellFirstVertex(cell) + i)] * 2.0;
+    const std::vector<Vec3> brighter = s.brighterIn(cell);
     MrtSolver::Change change = s.unchanged();
     change.directChanged[cell] = 1;
     const MrtResult updated =
@@ -134,10 +127,10 @@ TEST(MrtUpdate, ADirectChangeUpdatedCellByCellStaysWithinTheBounceTolerance) {
     const MrtResult whole = solver.relight(brighter, false, false);
     std::printf("max relative difference from the converged answer: whole loop %.2e, update "
                 "%.2e (%d cells, %d updates, %d rounds)\n",
-                maxRelativeDifference(whole.indirect, exact.indirect),
-                maxRelativeDifference(updated.indirect, exact.indirect), updated.cellsUpdated,
+                test::maxRelativeDifference(whole.indirect, exact.indirect),
+                test::maxRelativeDifference(updated.indirect, exact.indirect), updated.cellsUpdated,
                 updated.cellUpdates, updated.iterations);
     // No worse than the whole loop stopped at its tolerance, plus the update's residual.
-    EXPECT_LE(maxRelativeDifference(updated.indirect, exact.indirect),
-              maxRelativeDifference(whole.indirect, exact.indirect) + 1e-4);
+    EXPECT_LE(test::maxRelativeDifference(updated.indirect, exact.indirect),
+              test::maxRelativeDifference(whole.indirect, exact.indirect) + 1e-4);
 }

@@ -30,26 +30,6 @@ RelightSettings mrtSettings(bool local = false) {
     return s;
 }
 
-double relativeRms(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-    double d2 = 0, b2 = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            d2 += (a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
-            b2 += b[i][c] * b[i][c];
-        }
-    return b2 > 0 ? std::sqrt(d2 / b2) : std::sqrt(d2);
-}
-
-double maxRelativeDifference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-    double maxValue = 0, maxDiff = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            maxValue = std::max(maxValue, std::abs(b[i][c]));
-            maxDiff = std::max(maxDiff, std::abs(a[i][c] - b[i][c]));
-        }
-    return maxValue > 0 ? maxDiff / maxValue : maxDiff;
-}
-
 /// Relight `level` with a fresh Relighter: the everything-on path.
 std::shared_ptr<const LevelLighting> fresh(const Level& level, const RelightSettings& s) {
     Relighter r;
@@ -74,7 +54,7 @@ TEST(Relighter, EditsGiveWhatAFreshRelightGives) {
     EXPECT_EQ(moved->plan["direct"]["recomputed"], 1);
     auto reference = fresh(level, s);
     EXPECT_EQ(moved->direct, reference->direct); // bit for bit
-    EXPECT_LE(maxRelativeDifference(moved->indirect, reference->indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(moved->indirect, reference->indirect), 1e-6);
 
     // Add a light and rotate a module: the layout is updated, the result is the fresh one.
     level.lights.push_back(test::pointLight({9.0, 2.0, 2.0}, {4, 4, 8}));
@@ -84,7 +64,7 @@ TEST(Relighter, EditsGiveWhatAFreshRelightGives) {
     EXPECT_EQ(edited->plan["edit"]["cells_rewritten"], 1);
     reference = fresh(level, s);
     EXPECT_EQ(edited->direct, reference->direct);
-    EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
 }
 
 namespace {
@@ -141,23 +121,23 @@ void checkRandomLayoutEdits(bool local) {
             ASSERT_EQ(lit->mesh->vertices().size(), reference->mesh->vertices().size()) << where;
             EXPECT_EQ(lit->direct, reference->direct) << where; // bit for bit
             if (!local) {
-                EXPECT_LE(maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
+                EXPECT_LE(test::maxRelativeDifference(lit->indirect, reference->indirect), 1e-6) << where;
             } else {
                 // The whole loop stops at its tolerance (1e-3 relative change) short of the
                 // fixed point; the update continues from the last answer and leaves at most
                 // 1e-4 of any cell's sent light untold. Both against the converged answer:
                 // the update is never worse than the whole loop by more than that residual.
                 const auto exact = fresh(level, converged);
-                const double full = relativeRms(reference->indirect, exact->indirect);
-                const double updated = relativeRms(lit->indirect, exact->indirect);
+                const double full = test::relativeRms(reference->indirect, exact->indirect);
+                const double updated = test::relativeRms(lit->indirect, exact->indirect);
                 const std::string mode = lit->plan.contains("bounce")
                                              ? lit->plan["bounce"].value("mode", "")
                                              : "none";
                 std::printf("%s: rms against converged: whole loop %.2e, updated %.2e (%s)\n",
                             where.c_str(), full, updated, mode.c_str());
                 EXPECT_LE(updated, full + 1e-4) << where;
-                EXPECT_LE(maxRelativeDifference(lit->indirect, exact->indirect),
-                          maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
+                EXPECT_LE(test::maxRelativeDifference(lit->indirect, exact->indirect),
+                          test::maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
                     << where;
                 localUpdates += mode == "local";
                 // Every edit after the first relight, on 128 cells or more, updates locally.
@@ -231,7 +211,7 @@ TEST(Relighter, GreyLevelsRunOneChannelExactly) {
     level.lights[0].intensity.z = 12 * (1 + 1e-9);
     auto three = *live.relight(level, s);
     EXPECT_EQ(three->plan["channels"], 3);
-    EXPECT_LE(maxRelativeDifference(grey->indirect, three->indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(grey->indirect, three->indirect), 1e-6);
 }
 
 TEST(Relighter, LightsOnlyTouchTheCellsTheyCanReach) {
@@ -278,7 +258,7 @@ TEST(Relighter, ALayoutEditRecomposesOnlyThePairsNearIt) {
     EXPECT_EQ(edited->plan["variants"]["reused"], 1);
     // And the answer is the fresh one.
     auto reference = fresh(level, s);
-    EXPECT_LE(maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
+    EXPECT_LE(test::maxRelativeDifference(edited->indirect, reference->indirect), 1e-6);
     EXPECT_EQ(edited->plan["pairs"]["neighbour_links"], reference->plan["pairs"]["neighbour_links"]);
     EXPECT_EQ(edited->plan["pairs"]["through_links"], reference->plan["pairs"]["through_links"]);
 }
@@ -308,8 +288,8 @@ TEST(Relighter, ALocalUpdateComputesOnlyTheCellsTheEditReaches) {
         const auto whole = fresh(level, mrtSettings());
         const auto exact = fresh(level, converged);
         EXPECT_EQ(lit->direct, whole->direct) << what;
-        EXPECT_LE(relativeRms(lit->indirect, exact->indirect),
-                  relativeRms(whole->indirect, exact->indirect) + 1e-4)
+        EXPECT_LE(test::relativeRms(lit->indirect, exact->indirect),
+                  test::relativeRms(whole->indirect, exact->indirect) + 1e-4)
             << what;
     };
     Cell& middle = level.cells[level.cells.size() / 2];
@@ -343,5 +323,5 @@ TEST(Relighter, AnUndoCopiesOnlyTheCellsTheEditWrote) {
     EXPECT_LT(copied, static_cast<int>(level.cells.size()) / 4);
     auto whole = fresh(level, mrtSettings());
     EXPECT_EQ(shown->direct, whole->direct);
-    EXPECT_LE(relativeRms(shown->indirect, whole->indirect), 1e-3);
+    EXPECT_LE(test::relativeRms(shown->indirect, whole->indirect), 1e-3);
 }

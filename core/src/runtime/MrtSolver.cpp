@@ -411,14 +411,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             const int j = (t.begin + col) % m, c = (t.begin + col) / m;
             if (litCells && !(*litCells)[static_cast<std::size_t>(g.cells[j])])
                 continue;
-            const Vec3* d = direct.data() + m_mesh.cellFirstVertex(g.cells[j]);
-            float* out = ed.col(static_cast<int>(lit.size())).data();
-            bool any = false;
-            for (int i = 0; i < n; ++i) {
-                out[i] = static_cast<float>(d[i][c]);
-                any = any || out[i] != 0;
-            }
-            if (any)
+            if (gatherDirect(direct, g.cells[j], c, ed.col(static_cast<int>(lit.size())).data()))
                 lit.push_back(col);
         }
         const Channel& ch = g.ops->channels[t.op];
@@ -553,6 +546,18 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         keep->sent = std::move(sent);
     }
     return result;
+}
+
+bool MrtSolver::gatherDirect(const std::vector<Vec3>& direct, int cell, int channel,
+                             float* out) const {
+    const Vec3* d = direct.data() + m_mesh.cellFirstVertex(cell);
+    const int n = m_mesh.cellVertexCount(cell);
+    bool any = false;
+    for (int i = 0; i < n; ++i) {
+        out[i] = static_cast<float>(d[i][channel]);
+        any = any || out[i] != 0;
+    }
+    return any;
 }
 
 void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,

@@ -137,14 +137,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                     next.y0[gi].col(col).setZero();
                     if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
                         continue;
-                    const Vec3* d = direct.data() + m_mesh.cellFirstVertex(cell);
-                    float* out = ed.col(static_cast<int>(lit.size())).data();
-                    bool any = false;
-                    for (int i = 0; i < n; ++i) {
-                        out[i] = static_cast<float>(d[i][c]);
-                        any = any || out[i] != 0;
-                    }
-                    if (any)
+                    if (gatherDirect(direct, cell, c, ed.col(static_cast<int>(lit.size())).data()))
                         lit.push_back(col);
                 }
                 if (lit.empty())

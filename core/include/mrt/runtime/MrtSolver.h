@@ -235,6 +235,8 @@ private:
     /// Light carried along link `l`: `from` (its source's sent field) is added to `to` and,
     /// when not null, to `also` (what arrived at a link's end, carried on).
     void applyLink(const Link& l, const float* from, float* to, float* also) const;
+    /// Copies channel c of `cell`'s direct light into `out` (float); false when all zero.
+    bool gatherDirect(const std::vector<Vec3>& direct, int cell, int channel, float* out) const;
     /// Writes `values` (cell's vertices, channel c; all three when `single`) into `out`.
     void writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,
                        const float* values) const;
