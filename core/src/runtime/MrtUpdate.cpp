@@ -188,7 +188,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                 for (int dx = -depth; dx <= depth; ++dx)
                     if (std::abs(dx) + std::abs(dz) <= depth)
                         add(grid.cellAt(px + dx, pz + dz));
-        // Destinations of each cell's links (flat group index -> cells), for the telling.
+        // Destinations of each cell's links (cell -> the cells it sends to), for the telling.
         std::vector<std::size_t> outStart(static_cast<std::size_t>(cells) + 1, 0);
         for (const Link& l : m_links)
             ++outStart[static_cast<std::size_t>(m_groups[l.fromGroup].cells[l.fromCell]) + 1];
