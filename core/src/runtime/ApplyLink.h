@@ -1,39 +1,77 @@
 #pragma once
 // MrtSolver::applyLink, inline: both the bounce loop and the local update call it once per
-// link and channel in their innermost loops, where a call costs as much as the product.
+// link in their innermost loops, where a call costs as much as the product.
 
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/util/Check.h"
 
+#include <cstring>
+
 namespace mrt {
 
-[[gnu::always_inline]] inline void MrtSolver::applyLink(const Link& l, const float* from, float* to,
-                                                      float* also) const {
+namespace link_kernel {
+
+/// Sixteen floats, one AVX-512 register (two AVX2 ones elsewhere): a field of the default
+/// size. GCC's vector extension, so that the kernel builds for any target.
+typedef float Lanes16 __attribute__((vector_size(64)));
+
+inline Lanes16 load(const float* p) {
+    Lanes16 v;
+    std::memcpy(&v, p, sizeof v); // an unaligned load
+    return v;
+}
+
+inline void addTo(float* p, Lanes16 v) {
+    const Lanes16 sum = load(p) + v;
+    std::memcpy(p, &sum, sizeof sum);
+}
+
+} // namespace link_kernel
+
+[[gnu::always_inline]] inline void MrtSolver::applyLink(const Link& l, int channels,
+                                                      const float* const* from, float* const* to,
+                                                      float* const* also) const {
     const int f = m_fieldSize;
-    if (l.through < 0) {
-        for (int r = 0; r < f; ++r)
-            to[r] += from[r];
-        if (also)
-            for (int r = 0; r < f; ++r)
-                also[r] += from[r];
+    if (f == 16) { // the default field size
+        using link_kernel::Lanes16;
+        Lanes16 field[3];
+        if (l.through < 0) {
+            for (int c = 0; c < channels; ++c)
+                field[c] = link_kernel::load(from[c]);
+        } else {
+            // T x for every channel at once: each column of T is loaded once and meets all
+            // channels, and four partial sums per channel keep the FMA chains short.
+            const float* t = m_composed[l.through].data();
+            Lanes16 sum[3][4] = {};
+            for (int j = 0; j < 16; j += 4)
+                for (int q = 0; q < 4; ++q) {
+                    const Lanes16 column = link_kernel::load(t + 16 * (j + q));
+                    for (int c = 0; c < channels; ++c)
+                        sum[c][q] += column * from[c][j + q];
+                }
+            for (int c = 0; c < channels; ++c)
+                field[c] = (sum[c][0] + sum[c][1]) + (sum[c][2] + sum[c][3]);
+        }
+        for (int c = 0; c < channels; ++c) {
+            link_kernel::addTo(to[c], field[c]);
+            if (also)
+                link_kernel::addTo(also[c], field[c]);
+        }
         return;
     }
-    float field[64];
-    if (f == 16) { // the default field size: a fixed-size, unrolled product (lazyProduct: no
-                   // call into the general GEMV kernel)
-        Eigen::Map<Eigen::Matrix<float, 16, 1>>(field).noalias() =
-            Eigen::Map<const Eigen::Matrix<float, 16, 16>>(m_composed[l.through].data())
-                .lazyProduct(Eigen::Map<const Eigen::Matrix<float, 16, 1>>(from));
-    } else {
-        MRT_CHECK(f <= 64, "field size %d", f);
-        Eigen::Map<Eigen::VectorXf>(field, f).noalias() =
-            m_composed[l.through] * Eigen::Map<const Eigen::VectorXf>(from, f);
+    MRT_CHECK(f <= 64, "field size %d", f);
+    for (int c = 0; c < channels; ++c) {
+        float field[64];
+        Eigen::Map<Eigen::VectorXf> out(field, f);
+        const Eigen::Map<const Eigen::VectorXf> in(from[c], f);
+        if (l.through < 0)
+            out = in;
+        else
+            out.noalias() = m_composed[l.through] * in;
+        Eigen::Map<Eigen::VectorXf>(to[c], f) += out;
+        if (also)
+            Eigen::Map<Eigen::VectorXf>(also[c], f) += out;
     }
-    for (int r = 0; r < f; ++r)
-        to[r] += field[r];
-    if (also)
-        for (int r = 0; r < f; ++r)
-            also[r] += field[r];
 }
 
 } // namespace mrt

@@ -6,6 +6,7 @@
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <functional>
 #include <limits>
@@ -97,7 +98,12 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             Eigen::VectorXd rho(n);
             for (int i = 0; i < n; ++i)
                 rho(i) = variants[gi].materials[moduleMesh.vertices()[i].group][c];
-            Eigen::MatrixXd project(x, n), send(f * S, x), receive(k, f * S), reconstruct(n, x);
+            // The bounce loop's operators, with what every iteration would redo folded in:
+            // a cell sends G w + K c (w its coefficients, c its incoming fields), and its
+            // coefficients are w = w0 + J c, so it sends G w0 + (K + G J) c. The first term,
+            // fixed by the direct light, joins the projection; the loop runs on the rest.
+            Eigen::MatrixXd project(x, n), sendW(f * S, k), exchange(f * S, f * S),
+                receive(k, f * S), reconstruct(n, x);
             project.topRows(k) = p;
             reconstruct.leftCols(k) = r;
             for (int a = 0; a < S; ++a) {
@@ -108,15 +114,17 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                 reconstruct.middleCols(k + a * f, f) = pin;
                 receive.middleCols(a * f, f) = p * pin;
                 // Outgoing through X: the indirect light's radiosity (via the basis) ...
-                send.block(a * f, 0, f, k) = q * r;
+                sendW.middleRows(a * f, f) = q * r;
                 // ... and the light injected through each side E, reflected once exactly.
                 for (int e = 0; e < S; ++e)
-                    send.block(a * f, k + e * f, f, f) =
+                    exchange.block(a * f, e * f, f, f) =
                         q * io.irradianceFromField[type][sides[e]];
             }
+            project.bottomRows(f * S) += sendW * p;
+            exchange += sendW * receive;
             Channel& ch = ops->channels[c];
             ch.project = project.cast<float>();
-            ch.send = send.cast<float>();
+            ch.exchange = exchange.cast<float>();
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
         }
@@ -149,6 +157,8 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         for (int op = 0; op < g.channelOps; ++op)
             for (int b = 0; b < perOp; b += kSlice)
                 m_tasks.push_back({gi, op, op * m + b, std::min(kSlice, perOp - b)});
+        for (int b = 0; b < m; b += kSlice / 3)
+            m_cellTasks.push_back({gi, b, std::min(kSlice / 3, m - b)});
     }
 
     // Links: light leaving a cell through an open side reaches the neighbour if the facing
@@ -313,15 +323,16 @@ MrtSolver::Work MrtSolver::work(int iterations) const {
         const double cols = 3 * m; // every channel is a column, grey or not
         w.project += 2 * x * n * cols;
         w.reconstruct += 2 * n * x * cols;
-        if (exchange)
-            w.propagate += iterations * (2 * fs * (k + fs) * cols + 2 * k * fs * cols);
+        if (exchange) // X c every iteration, w = w0 + J c once at the end
+            w.propagate += iterations * 2 * fs * fs * cols + 2 * k * fs * cols;
         const double carried = static_cast<double>(g.ops->carry.size());
         w.propagate += iterations * 2 * carried * cols;
         // Operators read once per use; vertex data: double in, float copy, float out, double out.
-        const double ops = g.channelOps * (x * n + n * x + (exchange ? fs * (k + fs) + k * fs : 0));
+        const double ops = g.channelOps * (x * n + n * x + (exchange ? fs * fs + k * fs : 0));
         w.operatorBytes += 4 * (ops + carried);
         w.bytes += 4 * g.channelOps * (x * n + n * x) +
-                   (exchange ? iterations * 4 * (g.channelOps * (fs * (k + fs) + k * fs) + carried)
+                   (exchange ? iterations * 4 * (g.channelOps * fs * fs + carried) +
+                                   4 * g.channelOps * k * fs
                              : 0);
         w.bytes += n * cols * (8 + 4 + 4 + 8);
     }
@@ -378,6 +389,12 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 body(taskList[t]);
         });
     };
+    auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
+        forRange(m_cellTasks.size(), [&](std::size_t b, std::size_t e) {
+            for (std::size_t t = b; t < e; ++t)
+                body(m_cellTasks[t]);
+        });
+    };
 
     // Per group: y0 = [w0; direct fields] and the state x = [w; incoming fields], each
     // (k + f S) x 3 m with channel-major column blocks (column c * m + j: cell j, channel c).
@@ -397,41 +414,48 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 arrived[gi].setZero(f * g.openCount, cols);
         }
     }
-    // Gather direct light and project it onto the basis (and, between modules, onto the
-    // fields it sends).
-    forTasks([&](const Task& t) {
+    // Gather direct light and project it onto the basis (and, between modules, onto what
+    // the cell sends). A vertex's three channels are read in one pass over its record.
+    forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         const int m = static_cast<int>(g.cells.size()), n = g.vertices;
         // Only the columns with direct light are projected: most cells of a maze see no
         // light directly, and a zero column projects to zero exactly.
-        Mat ed(n, t.count);
-        std::vector<int> lit;
-        lit.reserve(t.count);
-        for (int col = 0; col < t.count; ++col) {
-            const int j = (t.begin + col) % m, c = (t.begin + col) / m;
-            if (litCells && !(*litCells)[static_cast<std::size_t>(g.cells[j])])
+        Mat ed(n, channels * t.count);
+        std::array<std::vector<int>, 3> lit; // per channel: the cells (of the slice) with light
+        for (int i = 0; i < t.count; ++i) {
+            const int cell = g.cells[t.begin + i];
+            if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
                 continue;
-            if (gatherDirect(direct, g.cells[j], c, ed.col(static_cast<int>(lit.size())).data()))
-                lit.push_back(col);
+            float* out[3];
+            for (int c = 0; c < channels; ++c)
+                out[c] = ed.col(c * t.count + static_cast<int>(lit[c].size())).data();
+            const int nonZero = gatherDirect(direct, cell, 0, channels, out);
+            for (int c = 0; c < channels; ++c)
+                if (nonZero & (1 << c))
+                    lit[c].push_back(i);
         }
-        const Channel& ch = g.ops->channels[t.op];
-        auto y = y0[t.group].middleCols(t.begin, t.count);
-        const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
-        const int count = static_cast<int>(lit.size());
-        if (count == t.count) {
-            y.noalias() = ch.project.topRows(rows) * ed;
-        } else {
-            y.setZero();
-            if (count > 0) {
-                const Mat projected = ch.project.topRows(rows) * ed.leftCols(count);
-                for (int i = 0; i < count; ++i)
-                    y.col(lit[i]) = projected.col(i);
+        for (int c = 0; c < channels; ++c) {
+            const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
+            auto y = y0[t.group].middleCols(c * m + t.begin, t.count);
+            const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
+            const int count = static_cast<int>(lit[c].size());
+            const auto lighted = ed.middleCols(c * t.count, count);
+            if (count == t.count) {
+                y.noalias() = ch.project.topRows(rows) * lighted;
+            } else {
+                y.setZero();
+                if (count > 0) {
+                    const Mat projected = ch.project.topRows(rows) * lighted;
+                    for (int i = 0; i < count; ++i)
+                        y.col(lit[c][i]) = projected.col(i);
+                }
             }
+            auto xs = x[t.group].middleCols(c * m + t.begin, t.count);
+            xs.topRows(g.k) = y.topRows(g.k);
+            if (exchange)
+                xs.bottomRows(f * g.openCount).setZero();
         }
-        auto xs = x[t.group].middleCols(t.begin, t.count);
-        xs.topRows(g.k) = y.topRows(g.k);
-        if (exchange)
-            xs.bottomRows(f * g.openCount).setZero();
     });
     result.timings.project = msSince(start);
 
@@ -443,9 +467,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // What each module sends from its state (and the light still travelling through it).
         auto send = [&](const Task& t) {
             const Group& g = m_groups[t.group];
+            const int fs = f * g.openCount;
             auto out = sent[t.group].middleCols(t.begin, t.count);
-            out = y0[t.group].middleCols(t.begin, t.count).bottomRows(f * g.openCount);
-            out.noalias() += g.ops->channels[t.op].send * x[t.group].middleCols(t.begin, t.count);
+            out = y0[t.group].middleCols(t.begin, t.count).bottomRows(fs);
+            out.noalias() += g.ops->channels[t.op].exchange *
+                             x[t.group].middleCols(t.begin, t.count).bottomRows(fs);
             incoming[t.group].middleCols(t.begin, t.count).setZero();
             if (g.ops->carry.size() > 0) {
                 auto carried = arrived[t.group].middleCols(t.begin, t.count);
@@ -464,15 +490,16 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
                     const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
                     const bool carried = l.last && m_groups[l.toGroup].ops->carry.size() > 0;
+                    const float* from[3];
+                    float *to[3], *also[3];
                     for (int c = 0; c < channels; ++c) {
-                        const float* from =
-                            sent[l.fromGroup].col(c * mf + l.fromCell).data() + l.fromSlot * f;
+                        from[c] = sent[l.fromGroup].col(c * mf + l.fromCell).data() + l.fromSlot * f;
                         const int col = c * mt + l.toCell;
-                        float* to = incoming[l.toGroup].col(col).data() + l.toSlot * f;
-                        float* also =
-                            carried ? arrived[l.toGroup].col(col).data() + l.toSlot * f : nullptr;
-                        applyLink(l, from, to, also);
+                        to[c] = incoming[l.toGroup].col(col).data() + l.toSlot * f;
+                        also[c] = carried ? arrived[l.toGroup].col(col).data() + l.toSlot * f
+                                          : nullptr;
                     }
+                    applyLink(l, channels, from, to, carried ? also : nullptr);
                 }
             });
             // What lands in a module is new direct light for it.
@@ -486,10 +513,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     change2[ti] = (in - fields).squaredNorm();
                     norm2[ti] = in.squaredNorm();
                     fields = in;
-                    xs.topRows(g.k) = y0[t.group].middleCols(t.begin, t.count).topRows(g.k);
-                    xs.topRows(g.k).noalias() += g.ops->channels[t.op].receive * in;
                     // The next iteration's send, in the same pass over these columns (one
-                    // synchronisation less per iteration; wasted once, after the last).
+                    // synchronisation less per iteration; wasted once, after the last). The
+                    // coefficients w wait for the end: nothing in the loop reads them.
                     send(t);
                 }
             });
@@ -508,19 +534,29 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
 
     // Reconstruct indirect light: the module's own bounces plus the light it received.
     start = std::chrono::steady_clock::now();
-    forTasks([&](const Task& t) {
+    forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         const int m = static_cast<int>(g.cells.size()), n = g.vertices;
-        const Mat& rec = g.ops->channels[t.op].reconstruct;
-        const auto xs = x[t.group].middleCols(t.begin, t.count);
-        Mat e(n, t.count);
-        if (exchange)
-            e.noalias() = rec * xs;
-        else
-            e.noalias() = rec.leftCols(g.k) * xs;
-        for (int col = 0; col < t.count; ++col) {
-            const int j = (t.begin + col) % m, c = (t.begin + col) / m;
-            writeIndirect(result.indirect, g.cells[j], c, singleChannel, e.col(col).data());
+        std::array<Mat, 3> e;
+        for (int c = 0; c < channels; ++c) {
+            const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
+            auto xs = x[t.group].middleCols(c * m + t.begin, t.count);
+            e[c].resize(n, t.count);
+            if (exchange) {
+                // w = w0 + J c, from the fields the loop ended with.
+                const auto fields = xs.bottomRows(f * g.openCount);
+                xs.topRows(g.k) = y0[t.group].middleCols(c * m + t.begin, t.count).topRows(g.k);
+                xs.topRows(g.k).noalias() += ch.receive * fields;
+                e[c].noalias() = ch.reconstruct * xs;
+            } else {
+                e[c].noalias() = ch.reconstruct.leftCols(g.k) * xs;
+            }
+        }
+        for (int i = 0; i < t.count; ++i) {
+            const float* values[3];
+            for (int c = 0; c < channels; ++c)
+                values[c] = e[c].col(i).data();
+            writeIndirect(result.indirect, g.cells[t.begin + i], channels, values);
         }
     });
     result.timings.reconstruct = msSince(start);
@@ -548,28 +584,42 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     return result;
 }
 
-bool MrtSolver::gatherDirect(const std::vector<Vec3>& direct, int cell, int channel,
-                             float* out) const {
+int MrtSolver::gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,
+                            float* const* out) const {
     const Vec3* d = direct.data() + m_mesh.cellFirstVertex(cell);
     const int n = m_mesh.cellVertexCount(cell);
-    bool any = false;
-    for (int i = 0; i < n; ++i) {
-        out[i] = static_cast<float>(d[i][channel]);
-        any = any || out[i] != 0;
+    int nonZero = 0;
+    if (channels == 3 && first == 0) {
+        // One pass over the records; the test for light is folded in without a branch, so
+        // that the loop stays a straight run of loads, conversions and stores.
+        float *r = out[0], *g = out[1], *b = out[2];
+        for (int i = 0; i < n; ++i) {
+            r[i] = static_cast<float>(d[i][0]);
+            g[i] = static_cast<float>(d[i][1]);
+            b[i] = static_cast<float>(d[i][2]);
+            nonZero |= (r[i] != 0) | (g[i] != 0) << 1 | (b[i] != 0) << 2;
+        }
+        return nonZero;
     }
-    return any;
+    for (int c = 0; c < channels; ++c) {
+        float* o = out[c];
+        int any = 0;
+        for (int i = 0; i < n; ++i) {
+            o[i] = static_cast<float>(d[i][first + c]);
+            any |= o[i] != 0;
+        }
+        nonZero |= any << c;
+    }
+    return nonZero;
 }
 
-void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,
-                              const float* values) const {
+void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channels,
+                              const float* const* values) const {
     Vec3* o = out.data() + m_mesh.cellFirstVertex(cell);
     const int n = m_mesh.cellVertexCount(cell);
-    if (single)
-        for (int i = 0; i < n; ++i)
-            o[i] = {values[i], values[i], values[i]};
-    else
-        for (int i = 0; i < n; ++i)
-            o[i][channel] = values[i];
+    const float *r = values[0], *g = channels == 3 ? values[1] : r, *b = channels == 3 ? values[2] : r;
+    for (int i = 0; i < n; ++i)
+        o[i] = {r[i], g[i], b[i]};
 }
 
 void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,

@@ -9,6 +9,7 @@
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 
@@ -137,7 +138,8 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                     next.y0[gi].col(col).setZero();
                     if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
                         continue;
-                    if (gatherDirect(direct, cell, c, ed.col(static_cast<int>(lit.size())).data()))
+                    float* out = ed.col(static_cast<int>(lit.size())).data();
+                    if (gatherDirect(direct, cell, c, 1, &out))
                         lit.push_back(col);
                 }
                 if (lit.empty())
@@ -245,15 +247,16 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                             const int mf = next.groupCells[l.fromGroup];
                             const float* from = next.sent[l.fromGroup].col(c * mf + l.fromCell).data() +
                                                 l.fromSlot * f;
-                            applyLink(l, from, xs + g.k + l.toSlot * f,
-                                      l.last && carries ? arrived + l.toSlot * f : nullptr);
+                            float* to = xs + g.k + l.toSlot * f;
+                            float* also = arrived + l.toSlot * f;
+                            applyLink(l, 1, &from, &to, l.last && carries ? &also : nullptr);
                         }
                         const int col = c * m + j;
                         const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
                         xNew.head(g.k) = next.y0[gi].col(col).head(g.k);
                         xNew.head(g.k).noalias() += ch.receive * in;
                         sNew = next.y0[gi].col(col).tail(fs);
-                        sNew.noalias() += ch.send * xNew;
+                        sNew.noalias() += ch.exchange * in;
                         if (carries)
                             sNew.noalias() += g.ops->carry * carried;
                     }
@@ -317,26 +320,31 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                 result.updatedCells.push_back(cell);
                 ++touched;
             }
-        std::vector<std::pair<int, int>> work; // (group, channel)
+        std::vector<int> work; // groups with updated cells
         for (int gi = 0; gi < groups; ++gi)
             if (!byGroup[gi].empty())
-                for (int c = 0; c < channels; ++c)
-                    work.emplace_back(gi, c);
+                work.push_back(gi);
         forRange(work.size(), 1, [&](std::size_t b, std::size_t e) {
             for (std::size_t w = b; w < e; ++w) {
-                const auto [gi, c] = work[w];
+                const int gi = work[w];
                 const Group& g = m_groups[gi];
                 const int m = next.groupCells[gi];
                 const auto& list = byGroup[gi];
-                Mat xs(next.x[gi].rows(), static_cast<int>(list.size()));
-                for (std::size_t i = 0; i < list.size(); ++i)
-                    xs.col(static_cast<int>(i)) =
-                        next.x[gi].col(c * m + m_cellSlot[static_cast<std::size_t>(list[i])].second);
-                const Mat& rec = g.ops->channels[g.channelOps == 1 ? 0 : c].reconstruct;
-                const Mat out = exchange ? Mat(rec * xs) : Mat(rec.leftCols(g.k) * xs);
-                for (std::size_t i = 0; i < list.size(); ++i)
-                    writeIndirect(result.indirect, list[i], c, singleChannel,
-                                  out.col(static_cast<int>(i)).data());
+                std::array<Mat, 3> out;
+                for (int c = 0; c < channels; ++c) {
+                    Mat xs(next.x[gi].rows(), static_cast<int>(list.size()));
+                    for (std::size_t i = 0; i < list.size(); ++i)
+                        xs.col(static_cast<int>(i)) = next.x[gi].col(
+                            c * m + m_cellSlot[static_cast<std::size_t>(list[i])].second);
+                    const Mat& rec = g.ops->channels[g.channelOps == 1 ? 0 : c].reconstruct;
+                    out[c] = exchange ? Mat(rec * xs) : Mat(rec.leftCols(g.k) * xs);
+                }
+                for (std::size_t i = 0; i < list.size(); ++i) {
+                    const float* values[3];
+                    for (int c = 0; c < channels; ++c)
+                        values[c] = out[c].col(static_cast<int>(i)).data();
+                    writeIndirect(result.indirect, list[i], channels, values);
+                }
             }
         });
         result.cellsUpdated = touched;

@@ -185,11 +185,13 @@ public:
 private:
     /// One variant's operators for one colour channel (grey variants have one for all three),
     /// stacked so that each stage is one matrix product over all its cells. With S open sides
-    /// and field size f, the state of a cell is x = [w; c_E1; ...; c_ES] (k + f S numbers).
+    /// and field size f, the state of a cell is x = [w; c_E1; ...; c_ES] (k + f S numbers): its
+    /// coefficients and the fields it received. It sends s = s0 + X c (+ what it carries on),
+    /// where s0 = Q e_d + G P e_d is what it sends before any light arrives.
     struct Channel {
-        Eigen::MatrixXf project;     ///< [P; Q_X1; ...]: (k + f S) x n, e_d -> [w0; direct fields]
-        Eigen::MatrixXf send;        ///< [G_X | K_EX] stacked: f S x (k + f S), x -> outgoing fields
-        Eigen::MatrixXf receive;     ///< [J_E1 ... J_ES]: k x f S, incoming fields -> injected w
+        Eigen::MatrixXf project;     ///< [P; Q + G P]: (k + f S) x n, e_d -> [w0; s0]
+        Eigen::MatrixXf exchange;    ///< X = K + G J: f S x f S, incoming -> outgoing fields
+        Eigen::MatrixXf receive;     ///< J = [J_E1 ... J_ES]: k x f S, incoming fields -> w - w0
         Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
     };
 public:
@@ -232,14 +234,19 @@ private:
         int count = 0;  ///< columns
     };
 
-    /// Light carried along link `l`: `from` (its source's sent field) is added to `to` and,
-    /// when not null, to `also` (what arrived at a link's end, carried on).
-    void applyLink(const Link& l, const float* from, float* to, float* also) const;
-    /// Copies channel c of `cell`'s direct light into `out` (float); false when all zero.
-    bool gatherDirect(const std::vector<Vec3>& direct, int cell, int channel, float* out) const;
-    /// Writes `values` (cell's vertices, channel c; all three when `single`) into `out`.
-    void writeIndirect(std::vector<Vec3>& out, int cell, int channel, bool single,
-                       const float* values) const;
+    /// Light carried along link `l`, for each of `channels` channels c: from[c] (its
+    /// source's sent field) is added to to[c] and, when `also` is not null, to also[c] (what
+    /// arrived at a link's end, carried on).
+    void applyLink(const Link& l, int channels, const float* const* from, float* const* to,
+                   float* const* also) const;
+    /// Copies channels first ... first + channels - 1 of `cell`'s direct light into out[0],
+    /// out[1], ... (float); bit c of the answer is set when out[c] is not all zero.
+    int gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,
+                     float* const* out) const;
+    /// Writes the indirect light of `cell`'s vertices into `out`: values[0..2] for three
+    /// channels, values[0] into all three for one (grey).
+    void writeIndirect(std::vector<Vec3>& out, int cell, int channels,
+                       const float* const* values) const;
     /// Fills result.coefficients and incomingFields from the groups' states x.
     void keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,
                        bool singleChannel) const;
@@ -250,6 +257,14 @@ private:
     const LevelMesh& m_mesh;
     MrtSettings m_settings;
     std::vector<Task> m_tasks;
+    /// Slices of a group's cells, for the stages that read or write vertices: each covers
+    /// every channel of its cells, so that a vertex's record is read or written once.
+    struct CellTask {
+        int group = 0;
+        int begin = 0; ///< first cell (index within the group)
+        int count = 0;
+    };
+    std::vector<CellTask> m_cellTasks;
     int m_usedK = 0;
     int m_fieldSize = 0;
     std::shared_ptr<const InterfaceOperators> m_interfaces;
