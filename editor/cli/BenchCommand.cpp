@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -240,15 +241,21 @@ Peak measurePeak() {
             const auto t = Clock::now();
             parallelFor(threads, 1, [&](std::size_t b, std::size_t e) {
                 for (std::size_t i = b; i < e; ++i) {
-                    const std::size_t lo = n * i / threads, hi = n * (i + 1) / threads;
-                    float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-                    for (std::size_t j = lo; j + 3 < hi; j += 4) {
-                        s0 += data[j];
-                        s1 += data[j + 1];
-                        s2 += data[j + 2];
-                        s3 += data[j + 3];
-                    }
-                    sums[i] = s0 + s1 + s2 + s3;
+                    // Eight 8-wide sums: scalar sums in order would measure the latency of
+                    // additions (about 10 GB/s here), not the memory.
+                    const std::size_t lo = n / 8 * i / threads, hi = n / 8 * (i + 1) / threads;
+                    v8 sum[8] = {};
+                    for (std::size_t j = lo; j + 7 < hi; j += 8)
+                        for (int a = 0; a < 8; ++a) {
+                            v8 v;
+                            std::memcpy(&v, data.data() + 8 * (j + a), sizeof v);
+                            sum[a] += v;
+                        }
+                    float total = 0;
+                    for (int a = 0; a < 8; ++a)
+                        for (int l = 0; l < 8; ++l)
+                            total += sum[a][l];
+                    sums[i] = total;
                 }
             });
             best = std::max(best, n * sizeof(float) / (msSince(t) / 1000) / 1e9);

@@ -157,8 +157,10 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         for (int op = 0; op < g.channelOps; ++op)
             for (int b = 0; b < perOp; b += kSlice)
                 m_tasks.push_back({gi, op, op * m + b, std::min(kSlice, perOp - b)});
-        for (int b = 0; b < m; b += kSlice / 3)
-            m_cellTasks.push_back({gi, b, std::min(kSlice / 3, m - b)});
+        // Vertex stages: as many cells as columns, so that each product spans kSlice columns
+        // (the operator is packed once per product; narrower products repack it more often).
+        for (int b = 0; b < m; b += kSlice)
+            m_cellTasks.push_back({gi, b, std::min(kSlice, m - b)});
     }
 
     // Links: light leaving a cell through an open side reaches the neighbour if the facing
