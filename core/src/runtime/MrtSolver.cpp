@@ -147,18 +147,12 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         }
     }
 
-    // Parallel work: each group's columns (cell x channel), per operator, in slices of about
-    // 48 columns (big enough for an efficient product, small enough to share two cores).
+    // Parallel work: slices of about 48 cells of a group, every channel (each product spans
+    // 48 columns: big enough to be efficient, small enough to share two cores; the operator
+    // is packed once per product, and narrower products repack it more often).
     constexpr int kSlice = 48;
     for (int gi = 0; gi < static_cast<int>(m_groups.size()); ++gi) {
-        const Group& g = m_groups[gi];
-        const int m = static_cast<int>(g.cells.size());
-        const int perOp = g.channelOps == 1 ? 3 * m : m;
-        for (int op = 0; op < g.channelOps; ++op)
-            for (int b = 0; b < perOp; b += kSlice)
-                m_tasks.push_back({gi, op, op * m + b, std::min(kSlice, perOp - b)});
-        // Vertex stages: as many cells as columns, so that each product spans kSlice columns
-        // (the operator is packed once per product; narrower products repack it more often).
+        const int m = static_cast<int>(m_groups[gi].cells.size());
         for (int b = 0; b < m; b += kSlice)
             m_cellTasks.push_back({gi, b, std::min(kSlice, m - b)});
     }
@@ -263,17 +257,6 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         for (std::size_t i = 1; i < m_linksInto.size(); ++i)
             m_linksInto[i] += m_linksInto[i - 1];
     }
-    // Slices of about 256 links, cut only between destination cells.
-    constexpr std::size_t kLinkSlice = 256;
-    m_linkSlices.push_back(0);
-    for (std::size_t i = 1; i < m_links.size(); ++i) {
-        const Link& a = m_links[i - 1];
-        const Link& b = m_links[i];
-        if (i - m_linkSlices.back() >= kLinkSlice &&
-            (a.toGroup != b.toGroup || a.toCell != b.toCell))
-            m_linkSlices.push_back(i);
-    }
-    m_linkSlices.push_back(m_links.size());
 }
 
 std::vector<MrtSolver::WorldLink> MrtSolver::walkLinks(const LevelGrid& grid, int a, int depth) {
@@ -357,15 +340,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
               direct.size(), m_mesh.vertices().size());
     MRT_CHECK(!singleChannel || allGrey(), "a single channel needs grey albedo everywhere");
     const int channels = singleChannel ? 1 : 3;
-    // One channel: the slices of each group's first column block only.
-    std::vector<Task> singleTasks;
-    if (singleChannel)
-        for (const Task& t : m_tasks) {
-            const int m = static_cast<int>(m_groups[t.group].cells.size());
-            if (t.begin < m)
-                singleTasks.push_back({t.group, t.op, t.begin, std::min(t.count, m - t.begin)});
-        }
-    const std::vector<Task>& taskList = singleChannel ? singleTasks : m_tasks;
     using Mat = Eigen::MatrixXf;
     MRT_CHECK(!litCells || litCells->size() == m_cellSlot.size(), "%zu lit flags for %zu cells",
               litCells ? litCells->size() : 0, m_cellSlot.size());
@@ -375,21 +349,14 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     const int f = m_fieldSize;
     const int groups = static_cast<int>(m_groups.size());
     const bool exchange = m_settings.depth > 0;
-    const std::size_t tasks = taskList.size();
-    // Run body(task) over all column slices, on the worker threads when the level is large
-    // enough that splitting pays for the synchronisation (a few per bounce iteration).
+    // Run body(task) over all cell slices, on the worker threads when the level is large
+    // enough that splitting pays for the synchronisation (one per bounce iteration).
     const bool threaded = m_cellSlot.size() >= 64;
     auto forRange = [&](std::size_t count, const std::function<void(std::size_t, std::size_t)>& body) {
         if (threaded)
             parallelFor(count, 1, body);
         else
             body(0, count);
-    };
-    auto forTasks = [&](const std::function<void(const Task&)>& body) {
-        forRange(tasks, [&](std::size_t b, std::size_t e) {
-            for (std::size_t t = b; t < e; ++t)
-                body(taskList[t]);
-        });
     };
     auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
         forRange(m_cellTasks.size(), [&](std::size_t b, std::size_t e) {
@@ -401,20 +368,18 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // Per group: y0 = [w0; direct fields] and the state x = [w; incoming fields], each
     // (k + f S) x 3 m with channel-major column blocks (column c * m + j: cell j, channel c).
     auto start = std::chrono::steady_clock::now();
-    // `arrived`: what the last links of the previous iteration brought, still travelling.
-    std::vector<Mat> y0(groups), x(groups), sent(groups), incoming(groups), arrived(groups);
+    // `sent`: what every cell sends, twice: the bounce loop reads one and writes the other.
+    std::vector<Mat> y0(groups), x(groups);
+    std::array<std::vector<Mat>, 2> sent{std::vector<Mat>(groups), std::vector<Mat>(groups)};
     for (int gi = 0; gi < groups; ++gi) {
         const Group& g = m_groups[gi];
         const int cols = 3 * static_cast<int>(g.cells.size());
         const int rows = exchange ? g.k + f * g.openCount : g.k;
         y0[gi].resize(rows, cols);
         x[gi].resize(rows, cols);
-        if (exchange) {
-            sent[gi].resize(f * g.openCount, cols);
-            incoming[gi].resize(f * g.openCount, cols);
-            if (g.ops->carry.size() > 0)
-                arrived[gi].setZero(f * g.openCount, cols);
-        }
+        if (exchange)
+            for (auto& buffer : sent)
+                buffer[gi].resize(f * g.openCount, cols);
     }
     // Gather direct light and project it onto the basis (and, between modules, onto what
     // the cell sends). A vertex's three channels are read in one pass over its record.
@@ -455,72 +420,81 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             }
             auto xs = x[t.group].middleCols(c * m + t.begin, t.count);
             xs.topRows(g.k) = y.topRows(g.k);
-            if (exchange)
+            if (exchange) {
+                // Before any light arrives, a cell sends s0.
                 xs.bottomRows(f * g.openCount).setZero();
+                sent[0][t.group].middleCols(c * m + t.begin, t.count) =
+                    y.bottomRows(f * g.openCount);
+            }
         }
     });
     result.timings.project = msSince(start);
 
     // Bounce loop (Jacobi): every module sends fields through its open sides, the links
-    // carry them to the cells they reach, and what arrives is new direct light there.
+    // carry them to the cells they reach, and what arrives is new direct light there. One
+    // parallel pass per iteration: each slice of cells pulls what its links bring from the
+    // fields sent in the last iteration (sent[now]) and sends anew into sent[1 - now], so
+    // no slice waits for another within an iteration, and what arrives is scratch.
     start = std::chrono::steady_clock::now();
+    int now = 0;
     if (exchange) {
+        const std::size_t tasks = m_cellTasks.size();
         std::vector<double> change2(tasks), norm2(tasks);
-        // What each module sends from its state (and the light still travelling through it).
-        auto send = [&](const Task& t) {
-            const Group& g = m_groups[t.group];
-            const int fs = f * g.openCount;
-            auto out = sent[t.group].middleCols(t.begin, t.count);
-            out = y0[t.group].middleCols(t.begin, t.count).bottomRows(fs);
-            out.noalias() += g.ops->channels[t.op].exchange *
-                             x[t.group].middleCols(t.begin, t.count).bottomRows(fs);
-            incoming[t.group].middleCols(t.begin, t.count).setZero();
-            if (g.ops->carry.size() > 0) {
-                auto carried = arrived[t.group].middleCols(t.begin, t.count);
-                out.noalias() += g.ops->carry * carried;
-                carried.setZero();
-            }
-        };
-        forTasks(send);
         for (int it = 1; it <= m_settings.maxIterations; ++it) {
             result.iterations = it;
-            // Carry the fields along the links: slices of links with distinct destinations
-            // in parallel, every channel of a link at once.
-            forRange(m_linkSlices.size() - 1, [&](std::size_t sb, std::size_t se) {
-                for (std::size_t i = m_linkSlices[sb]; i < m_linkSlices[se]; ++i) {
-                    const Link& l = m_links[i];
-                    const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                    const int mt = static_cast<int>(m_groups[l.toGroup].cells.size());
-                    const bool carried = l.last && m_groups[l.toGroup].ops->carry.size() > 0;
-                    const float* from[3];
-                    float *to[3], *also[3];
-                    for (int c = 0; c < channels; ++c) {
-                        from[c] = sent[l.fromGroup].col(c * mf + l.fromCell).data() + l.fromSlot * f;
-                        const int col = c * mt + l.toCell;
-                        to[c] = incoming[l.toGroup].col(col).data() + l.toSlot * f;
-                        also[c] = carried ? arrived[l.toGroup].col(col).data() + l.toSlot * f
-                                          : nullptr;
-                    }
-                    applyLink(l, channels, from, to, carried ? also : nullptr);
-                }
-            });
-            // What lands in a module is new direct light for it.
+            const std::vector<Mat>& before = sent[now];
+            std::vector<Mat>& after = sent[1 - now];
             forRange(tasks, [&](std::size_t b, std::size_t e) {
                 for (std::size_t ti = b; ti < e; ++ti) {
-                    const Task& t = taskList[ti];
+                    const CellTask& t = m_cellTasks[ti];
                     const Group& g = m_groups[t.group];
-                    auto xs = x[t.group].middleCols(t.begin, t.count);
-                    const auto in = incoming[t.group].middleCols(t.begin, t.count);
-                    auto fields = xs.bottomRows(f * g.openCount);
-                    change2[ti] = (in - fields).squaredNorm();
-                    norm2[ti] = in.squaredNorm();
-                    fields = in;
-                    // The next iteration's send, in the same pass over these columns (one
-                    // synchronisation less per iteration; wasted once, after the last). The
-                    // coefficients w wait for the end: nothing in the loop reads them.
-                    send(t);
+                    const int m = static_cast<int>(g.cells.size()), fs = f * g.openCount;
+                    const bool carries = g.ops->carry.size() > 0;
+                    // Column c * count + i: cell begin + i, channel c. `arrived`: what the
+                    // links that end here brought, carried on through the cell.
+                    Mat in = Mat::Zero(fs, channels * t.count), arrived;
+                    if (carries)
+                        arrived.setZero(fs, channels * t.count);
+                    for (int i = 0; i < t.count; ++i) {
+                        const auto into = static_cast<std::size_t>(m_groupBase[t.group] + t.begin + i);
+                        for (std::size_t li = m_linksInto[into]; li < m_linksInto[into + 1]; ++li) {
+                            const Link& l = m_links[li];
+                            const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
+                            const bool carried = l.last && carries;
+                            const float* from[3];
+                            float *to[3], *also[3];
+                            for (int c = 0; c < channels; ++c) {
+                                from[c] = before[l.fromGroup].col(c * mf + l.fromCell).data() +
+                                          l.fromSlot * f;
+                                to[c] = in.col(c * t.count + i).data() + l.toSlot * f;
+                                also[c] = carried ? arrived.col(c * t.count + i).data() + l.toSlot * f
+                                                  : nullptr;
+                            }
+                            applyLink(l, channels, from, to, carried ? also : nullptr);
+                        }
+                    }
+                    // What lands in a module is new direct light for it: what it sends next.
+                    double moved2 = 0, arrived2 = 0;
+                    for (int c = 0; c < channels; ++c) {
+                        const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
+                        auto fields = x[t.group].middleCols(c * m + t.begin, t.count).bottomRows(fs);
+                        const auto landed = in.middleCols(c * t.count, t.count);
+                        moved2 += (landed - fields).squaredNorm();
+                        arrived2 += landed.squaredNorm();
+                        fields = landed;
+                        auto out = after[t.group].middleCols(c * m + t.begin, t.count);
+                        out = y0[t.group].middleCols(c * m + t.begin, t.count).bottomRows(fs);
+                        out.noalias() += ch.exchange * fields;
+                        if (carries)
+                            out.noalias() += g.ops->carry * arrived.middleCols(c * t.count, t.count);
+                    }
+                    change2[ti] = moved2;
+                    norm2[ti] = arrived2;
                 }
             });
+            // The coefficients w wait for the end: nothing in the loop reads them. The last
+            // send is wasted once, after the last iteration (but kept for update()).
+            now = 1 - now;
             double change = 0, norm = 0;
             for (std::size_t t = 0; t < tasks; ++t) {
                 change += change2[t];
@@ -576,12 +550,12 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             const int m = static_cast<int>(m_groups[gi].cells.size());
             keep->groupCells.push_back(m);
             if (exchange)
-                keep->sentNorm2 += sent[gi].leftCols(channels * m).squaredNorm();
+                keep->sentNorm2 += sent[now][gi].leftCols(channels * m).squaredNorm();
         }
         keep->y0 = std::move(y0);
         keep->x = std::move(x);
-        keep->notified = sent;
-        keep->sent = std::move(sent);
+        keep->notified = sent[now];
+        keep->sent = std::move(sent[now]);
     }
     return result;
 }

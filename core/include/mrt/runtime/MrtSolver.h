@@ -226,14 +226,6 @@ private:
         bool last = false;                ///< ends `depth` cells away: carried on from there
     };
 
-    /// A slice of one group's columns that one operator covers: the unit of parallel work.
-    struct Task {
-        int group = 0;
-        int op = 0;     ///< which channel's operators
-        int begin = 0;  ///< first column
-        int count = 0;  ///< columns
-    };
-
     /// Light carried along link `l`, for each of `channels` channels c: from[c] (its
     /// source's sent field) is added to to[c] and, when `also` is not null, to also[c] (what
     /// arrived at a link's end, carried on).
@@ -256,9 +248,9 @@ private:
 
     const LevelMesh& m_mesh;
     MrtSettings m_settings;
-    std::vector<Task> m_tasks;
-    /// Slices of a group's cells, for the stages that read or write vertices: each covers
-    /// every channel of its cells, so that a vertex's record is read or written once.
+    /// Slices of a group's cells, the unit of parallel work: each covers every channel of its
+    /// cells, so that a vertex's record is read or written once and a link's operator meets
+    /// all channels at once.
     struct CellTask {
         int group = 0;
         int begin = 0; ///< first cell (index within the group)
@@ -271,10 +263,8 @@ private:
     std::vector<Eigen::MatrixXf> m_composed; ///< through operators per turn sequence, f x f
     std::vector<Group> m_groups;
     std::vector<std::pair<int, int>> m_cellSlot; ///< cell -> (group, index within group)
-    /// All links, sorted by destination (group, cell, side), and the boundaries of slices
-    /// that share no destination: the slices run in parallel without write conflicts.
+    /// All links, sorted by destination (group, cell, side): each cell pulls its own.
     std::vector<Link> m_links;
-    std::vector<std::size_t> m_linkSlices;
     /// m_links[m_linksInto[b + j] .. m_linksInto[b + j + 1]) end at cell j of the group whose
     /// first flat index is b = m_groupBase[group].
     std::vector<int> m_groupBase;
