@@ -171,10 +171,14 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     for (int r = 0; r < repeats + 1; ++r) {
         t = Clock::now();
         // What a relight needs when there are no dynamic objects: no state kept for probes.
-        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty());
+        // The last answer's vertex vector is reused, as the Relighter lends it.
+        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty(), nullptr,
+                                          std::move(last.indirect));
         const double ms = msSince(t);
-        if (r == 0)
-            continue; // warm-up
+        if (r == 0) { // warm-up
+            last = std::move(result);
+            continue;
+        }
         pr.push_back(result.timings.project);
         pg.push_back(result.timings.propagate);
         rc.push_back(result.timings.reconstruct);
@@ -187,6 +191,7 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     m.total = spreadOf(tot);
     m.iterations = last.iterations;
     m.work = solver.work(last.iterations);
+    m.work.project = last.projectFlops; // the columns with direct light, as run
     if (!p.reference.empty())
         m.error = compareLighting(*p.mesh, last.indirect, p.reference);
     return m;
@@ -329,7 +334,9 @@ int runBench(const BenchOptions& options) {
                 "rel_max,mean_bias,gflops,fraction_of_peak,pareto");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
     Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
-                "operator_bytes,state_bytes");
+                "operator_bytes,state_bytes,project_ms,propagate_ms,reconstruct_ms,"
+                "project_gflops,propagate_gflops,reconstruct_gflops,project_fraction_of_peak,"
+                "reconstruct_fraction_of_peak,total_gflops");
     Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
                    "cache_bytes");
 
@@ -428,6 +435,11 @@ int runBench(const BenchOptions& options) {
     }
 
     // Scaling with level size, default settings.
+    struct ScalingRow {
+        int modules = 0, vertices = 0;
+        Measured m;
+    };
+    std::vector<ScalingRow> scalingRows;
     for (int side : scaleSides) {
         const Level maze = randomMaze(side, side, 4242u + side);
         const Prepared p = prepare("maze", maze, kDefaultResolution, false);
@@ -436,9 +448,18 @@ int runBench(const BenchOptions& options) {
                                    side >= 32 ? repeats / 3 + 1 : repeats);
         const double state =
             static_cast<double>(p.mesh->vertices().size()) * 3 * (8 + 4 + 4 + 8);
+        auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
+        const double pg = gflops(m.work.project, m.project.median);
+        const double rg = gflops(m.work.reconstruct, m.reconstruct.median);
         scaling.row(maze.cells.size(), p.mesh->vertices().size(), fmt(m.total.median),
                     fmt(m.total.p10), fmt(m.total.p90), m.iterations, fmt(m.buildMs),
-                    fmt(m.work.operatorBytes), fmt(state));
+                    fmt(m.work.operatorBytes), fmt(state), fmt(m.project.median),
+                    fmt(m.propagate.median), fmt(m.reconstruct.median), fmt(pg),
+                    fmt(gflops(m.work.propagate, m.propagate.median)), fmt(rg),
+                    fmt(pg / peak.gflops), fmt(rg / peak.gflops),
+                    fmt(gflops(m.work.flops(), m.total.median)));
+        scalingRows.push_back({static_cast<int>(maze.cells.size()),
+                               static_cast<int>(p.mesh->vertices().size()), m});
         tick();
     }
 
@@ -685,6 +706,23 @@ int runBench(const BenchOptions& options) {
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
+    md << "\n## Full relight against level size (random perfect mazes, default settings)\n\n"
+       << "Stage throughput in GFLOP/s (the projection counts only the columns with direct "
+          "light, as run) and as a fraction of the FMA peak above.\n\n"
+       << "| modules | vertices | relight ms | project | propagate | reconstruct | iterations | "
+          "project GFLOP/s | of peak | propagate GFLOP/s | reconstruct GFLOP/s | of peak |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const ScalingRow& r : scalingRows) {
+        auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
+        const double pg = gflops(r.m.work.project, r.m.project.median);
+        const double rg = gflops(r.m.work.reconstruct, r.m.reconstruct.median);
+        md << "| " << r.modules << " | " << r.vertices << " | " << fmt(r.m.total.median) << " | "
+           << fmt(r.m.project.median) << " | " << fmt(r.m.propagate.median) << " | "
+           << fmt(r.m.reconstruct.median) << " | " << r.m.iterations << " | " << fmt(pg) << " | "
+           << fmt(100 * pg / peak.gflops) << " % | "
+           << fmt(gflops(r.m.work.propagate, r.m.propagate.median)) << " | " << fmt(rg) << " | "
+           << fmt(100 * rg / peak.gflops) << " % |\n";
+    }
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
        << "Median of " << std::min(quick ? 3 : 11, repeats)
        << " edits; \"held\": the previous answer is still held (as the editor does), so the "

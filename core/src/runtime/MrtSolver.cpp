@@ -383,52 +383,64 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     }
     // Gather direct light and project it onto the basis (and, between modules, onto what
     // the cell sends). A vertex's three channels are read in one pass over its record.
+    std::vector<double> projected(m_cellTasks.size(), 0.0); // flops, per task
+    auto taskIndex = [&](const CellTask& t) {
+        return static_cast<std::size_t>(&t - m_cellTasks.data());
+    };
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
-        const int m = static_cast<int>(g.cells.size()), n = g.vertices;
-        // Only the columns with direct light are projected: most cells of a maze see no
-        // light directly, and a zero column projects to zero exactly.
+        const int n = g.vertices;
+        // Column c * count + i of ed: cell begin + i, channel c (the layout of a block).
         Mat ed(n, channels * t.count);
-        std::array<std::vector<int>, 3> lit; // per channel: the cells (of the slice) with light
+        std::vector<std::uint8_t> lit(static_cast<std::size_t>(channels * t.count), 0);
         for (int i = 0; i < t.count; ++i) {
             const int cell = g.cells[t.begin + i];
             if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
                 continue;
             float* out[3];
             for (int c = 0; c < channels; ++c)
-                out[c] = ed.col(c * t.count + static_cast<int>(lit[c].size())).data();
+                out[c] = ed.col(c * t.count + i).data();
             const int nonZero = gatherDirect(direct, cell, 0, channels, out);
             for (int c = 0; c < channels; ++c)
-                if (nonZero & (1 << c))
-                    lit[c].push_back(i);
+                lit[static_cast<std::size_t>(c * t.count + i)] = (nonZero >> c) & 1;
         }
-        for (int c = 0; c < channels; ++c) {
-            const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
-            auto y = y0[t.group].middleCols(c * m + t.begin, t.count);
+        for (const Block& b : blocks(t, channels)) {
+            const Channel& ch = g.ops->channels[b.op];
+            auto y = y0[t.group].middleCols(b.column, b.count);
             const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
-            const int count = static_cast<int>(lit[c].size());
-            const auto lighted = ed.middleCols(c * t.count, count);
-            if (count == t.count) {
-                y.noalias() = ch.project.topRows(rows) * lighted;
+            // Only the columns with direct light are projected: most cells of a maze see no
+            // light directly, and a zero column projects to zero exactly.
+            std::vector<int> lighted;
+            for (int i = 0; i < b.count; ++i)
+                if (lit[static_cast<std::size_t>(b.scratch + i)])
+                    lighted.push_back(i);
+            const int count = static_cast<int>(lighted.size());
+            projected[taskIndex(t)] += 2.0 * rows * n * count;
+            if (count == b.count) {
+                y.noalias() = ch.project.topRows(rows) * ed.middleCols(b.scratch, b.count);
             } else {
                 y.setZero();
                 if (count > 0) {
-                    const Mat projected = ch.project.topRows(rows) * lighted;
+                    Mat some(n, count);
                     for (int i = 0; i < count; ++i)
-                        y.col(lit[c][i]) = projected.col(i);
+                        some.col(i) = ed.col(b.scratch + lighted[i]);
+                    const Mat projection = ch.project.topRows(rows) * some;
+                    for (int i = 0; i < count; ++i)
+                        y.col(lighted[i]) = projection.col(i);
                 }
             }
-            auto xs = x[t.group].middleCols(c * m + t.begin, t.count);
+            auto xs = x[t.group].middleCols(b.column, b.count);
             xs.topRows(g.k) = y.topRows(g.k);
             if (exchange) {
                 // Before any light arrives, a cell sends s0.
                 xs.bottomRows(f * g.openCount).setZero();
-                sent[0][t.group].middleCols(c * m + t.begin, t.count) =
-                    y.bottomRows(f * g.openCount);
+                sent[0][t.group].middleCols(b.column, b.count) = y.bottomRows(f * g.openCount);
             }
         }
     });
     result.timings.project = msSince(start);
+    for (double flops : projected)
+        result.projectFlops += flops;
 
     // Bounce loop (Jacobi): every module sends fields through its open sides, the links
     // carry them to the cells they reach, and what arrives is new direct light there. One
@@ -448,7 +460,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 for (std::size_t ti = b; ti < e; ++ti) {
                     const CellTask& t = m_cellTasks[ti];
                     const Group& g = m_groups[t.group];
-                    const int m = static_cast<int>(g.cells.size()), fs = f * g.openCount;
+                    const int fs = f * g.openCount;
                     const bool carries = g.ops->carry.size() > 0;
                     // Column c * count + i: cell begin + i, channel c. `arrived`: what the
                     // links that end here brought, carried on through the cell.
@@ -475,18 +487,17 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     }
                     // What lands in a module is new direct light for it: what it sends next.
                     double moved2 = 0, arrived2 = 0;
-                    for (int c = 0; c < channels; ++c) {
-                        const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
-                        auto fields = x[t.group].middleCols(c * m + t.begin, t.count).bottomRows(fs);
-                        const auto landed = in.middleCols(c * t.count, t.count);
+                    for (const Block& block : blocks(t, channels)) {
+                        auto fields = x[t.group].middleCols(block.column, block.count).bottomRows(fs);
+                        const auto landed = in.middleCols(block.scratch, block.count);
                         moved2 += (landed - fields).squaredNorm();
                         arrived2 += landed.squaredNorm();
                         fields = landed;
-                        auto out = after[t.group].middleCols(c * m + t.begin, t.count);
-                        out = y0[t.group].middleCols(c * m + t.begin, t.count).bottomRows(fs);
-                        out.noalias() += ch.exchange * fields;
+                        auto out = after[t.group].middleCols(block.column, block.count);
+                        out = y0[t.group].middleCols(block.column, block.count).bottomRows(fs);
+                        out.noalias() += g.ops->channels[block.op].exchange * fields;
                         if (carries)
-                            out.noalias() += g.ops->carry * arrived.middleCols(c * t.count, t.count);
+                            out.noalias() += g.ops->carry * arrived.middleCols(block.scratch, block.count);
                     }
                     change2[ti] = moved2;
                     norm2[ti] = arrived2;
@@ -512,26 +523,26 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     start = std::chrono::steady_clock::now();
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
-        const int m = static_cast<int>(g.cells.size()), n = g.vertices;
-        std::array<Mat, 3> e;
-        for (int c = 0; c < channels; ++c) {
-            const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
-            auto xs = x[t.group].middleCols(c * m + t.begin, t.count);
-            e[c].resize(n, t.count);
+        // Column c * count + i of e: cell begin + i, channel c.
+        Mat e(g.vertices, channels * t.count);
+        for (const Block& b : blocks(t, channels)) {
+            const Channel& ch = g.ops->channels[b.op];
+            auto xs = x[t.group].middleCols(b.column, b.count);
+            auto out = e.middleCols(b.scratch, b.count);
             if (exchange) {
                 // w = w0 + J c, from the fields the loop ended with.
                 const auto fields = xs.bottomRows(f * g.openCount);
-                xs.topRows(g.k) = y0[t.group].middleCols(c * m + t.begin, t.count).topRows(g.k);
+                xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
                 xs.topRows(g.k).noalias() += ch.receive * fields;
-                e[c].noalias() = ch.reconstruct * xs;
+                out.noalias() = ch.reconstruct * xs;
             } else {
-                e[c].noalias() = ch.reconstruct.leftCols(g.k) * xs;
+                out.noalias() = ch.reconstruct.leftCols(g.k) * xs;
             }
         }
         for (int i = 0; i < t.count; ++i) {
             const float* values[3];
             for (int c = 0; c < channels; ++c)
-                values[c] = e[c].col(i).data();
+                values[c] = e.col(c * t.count + i).data();
             writeIndirect(result.indirect, g.cells[t.begin + i], channels, values);
         }
     });
@@ -558,6 +569,22 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         keep->sent = std::move(sent[now]);
     }
     return result;
+}
+
+MrtSolver::Blocks MrtSolver::blocks(const CellTask& t, int channels) const {
+    const Group& g = m_groups[t.group];
+    const int m = static_cast<int>(g.cells.size());
+    Blocks out;
+    if (g.channelOps == 1 && t.begin == 0 && t.count == m) {
+        // A grey group in one slice: its channels' columns are contiguous, one operator.
+        out.list[0] = {0, 0, 0, channels * m};
+        out.size = 1;
+        return out;
+    }
+    for (int c = 0; c < channels; ++c)
+        out.list[c] = {g.channelOps == 1 ? 0 : c, c * m + t.begin, c * t.count, t.count};
+    out.size = channels;
+    return out;
 }
 
 int MrtSolver::gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,

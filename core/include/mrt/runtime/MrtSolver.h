@@ -59,6 +59,9 @@ struct MrtResult {
     MrtTimings timings;
     int iterations = 0;         ///< bounce-loop iterations (0 at depth 0)
     bool converged = true;
+    /// Floating-point operations of the projection as run: only columns with direct light
+    /// are projected, so this is below Work::project, which counts every column.
+    double projectFlops = 0;
     /// Final basis coefficients w of each cell, [cell * 3 + channel] (k of the cell's variant):
     /// its direct light plus all light it received, projected (what probes read).
     std::vector<Eigen::VectorXf> coefficients;
@@ -257,6 +260,24 @@ private:
         int count = 0;
     };
     std::vector<CellTask> m_cellTasks;
+    /// Columns of a slice that one operator covers: `count` columns from `column` of the
+    /// group's state matrices and from `scratch` of a slice's scratch matrices (column
+    /// c * count + i: cell begin + i, channel c).
+    struct Block {
+        int op = 0;
+        int column = 0;
+        int scratch = 0;
+        int count = 0;
+    };
+    struct Blocks {
+        std::array<Block, 3> list;
+        int size = 0;
+        const Block* begin() const { return list.data(); }
+        const Block* end() const { return list.data() + size; }
+    };
+    /// One block per channel; one for all channels when a grey group fits in one slice (then
+    /// its product spans every column of the group, as wide as a product can be).
+    Blocks blocks(const CellTask& t, int channels) const;
     int m_usedK = 0;
     int m_fieldSize = 0;
     std::shared_ptr<const InterfaceOperators> m_interfaces;
