@@ -390,52 +390,56 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         const int n = g.vertices;
-        // Column c * count + i of ed: cell begin + i, channel c (the layout of a block).
+        // Only the cells with direct light are gathered and projected: most cells of a maze
+        // see no light directly, and a zero column projects to zero exactly. Column
+        // c * count + l of ed: the l-th lit cell's channel c.
         Mat ed(n, channels * t.count);
-        std::vector<std::uint8_t> lit(static_cast<std::size_t>(channels * t.count), 0);
+        std::vector<int> lit; // the lit cells, as offsets in the slice
         for (int i = 0; i < t.count; ++i) {
             const int cell = g.cells[t.begin + i];
             if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
                 continue;
+            const int l = static_cast<int>(lit.size());
             float* out[3];
             for (int c = 0; c < channels; ++c)
-                out[c] = ed.col(c * t.count + i).data();
-            const int nonZero = gatherDirect(direct, cell, 0, channels, out);
-            for (int c = 0; c < channels; ++c)
-                lit[static_cast<std::size_t>(c * t.count + i)] = (nonZero >> c) & 1;
+                out[c] = ed.col(c * t.count + l).data();
+            if (gatherDirect(direct, cell, 0, channels, out) != 0)
+                lit.push_back(i);
         }
-        for (const Block& b : blocks(t, channels)) {
-            const Channel& ch = g.ops->channels[b.op];
-            auto y = y0[t.group].middleCols(b.column, b.count);
-            const int rows = exchange ? static_cast<int>(ch.project.rows()) : g.k;
-            // Only the columns with direct light are projected: most cells of a maze see no
-            // light directly, and a zero column projects to zero exactly.
-            std::vector<int> lighted;
-            for (int i = 0; i < b.count; ++i)
-                if (lit[static_cast<std::size_t>(b.scratch + i)])
-                    lighted.push_back(i);
-            const int count = static_cast<int>(lighted.size());
-            projected[taskIndex(t)] += 2.0 * rows * n * count;
-            if (count == b.count) {
-                y.noalias() = ch.project.topRows(rows) * ed.middleCols(b.scratch, b.count);
-            } else {
-                y.setZero();
-                if (count > 0) {
-                    Mat some(n, count);
-                    for (int i = 0; i < count; ++i)
-                        some.col(i) = ed.col(b.scratch + lighted[i]);
-                    const Mat projection = ch.project.topRows(rows) * some;
-                    for (int i = 0; i < count; ++i)
-                        y.col(lighted[i]) = projection.col(i);
-                }
-            }
-            auto xs = x[t.group].middleCols(b.column, b.count);
+        const int count = static_cast<int>(lit.size());
+        const int rows = exchange ? static_cast<int>(g.ops->channels[0].project.rows()) : g.k;
+        projected[taskIndex(t)] = 2.0 * rows * n * count * channels;
+        auto finish = [&](int column, int columns) { // the state and first send from y0
+            const auto y = y0[t.group].middleCols(column, columns);
+            auto xs = x[t.group].middleCols(column, columns);
             xs.topRows(g.k) = y.topRows(g.k);
             if (exchange) {
                 // Before any light arrives, a cell sends s0.
                 xs.bottomRows(f * g.openCount).setZero();
-                sent[0][t.group].middleCols(b.column, b.count) = y.bottomRows(f * g.openCount);
+                sent[0][t.group].middleCols(column, columns) = y.bottomRows(f * g.openCount);
             }
+        };
+        if (count == t.count) { // every cell lit: ed has the layout of the blocks
+            for (const Block& b : blocks(t, channels)) {
+                y0[t.group].middleCols(b.column, b.count).noalias() =
+                    g.ops->channels[b.op].project.topRows(rows) * ed.middleCols(b.scratch, b.count);
+                finish(b.column, b.count);
+            }
+            return;
+        }
+        const int m = static_cast<int>(g.cells.size());
+        for (int c = 0; c < channels; ++c) {
+            const int column = c * m + t.begin;
+            auto y = y0[t.group].middleCols(column, t.count);
+            y.setZero();
+            if (count > 0) {
+                const Mat projection = g.ops->channels[g.channelOps == 1 ? 0 : c]
+                                           .project.topRows(rows) *
+                                       ed.middleCols(c * t.count, count);
+                for (int l = 0; l < count; ++l)
+                    y.col(lit[l]) = projection.col(l);
+            }
+            finish(column, t.count);
         }
     });
     result.timings.project = msSince(start);
