@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <functional>
+#include <utility>
 
 namespace mrt::cli {
 
@@ -40,6 +41,24 @@ double timeOf(int repeats, const std::function<void()>& body) {
         ms.push_back(msSince(t));
     }
     return median(ms);
+}
+
+/// Medians of a and b, timed in alternation so that a drift of the machine's speed (or the
+/// warm-up of one) does not land on one side.
+std::pair<double, double> timeBoth(int repeats, const std::function<void()>& a,
+                                   const std::function<void()>& b) {
+    a();
+    b();
+    std::vector<double> msA, msB;
+    for (int r = 0; r < repeats; ++r) {
+        auto t = Clock::now();
+        a();
+        msA.push_back(msSince(t));
+        t = Clock::now();
+        b();
+        msB.push_back(msSince(t));
+    }
+    return {median(msA), median(msB)};
 }
 
 double stageSum(const LevelLighting& l, std::initializer_list<const char*> stages) {
@@ -142,10 +161,9 @@ std::vector<SkipSaving> measureSkips(const std::string& name, const Level& level
                     break;
                 }
             }
-        const double litOnly = timeOf(repeats, [&] {
-            (void)solver.relight(direct, false, false, &lit);
-        });
-        const double everyCell = timeOf(repeats, [&] { (void)solver.relight(direct, false, false); });
+        const auto [litOnly, everyCell] = timeBoth(
+            repeats, [&] { (void)solver.relight(direct, false, false, &lit); },
+            [&] { (void)solver.relight(direct, false, false); });
         add("GI: unlit cells not projected", "exact", litOnly, everyCell);
         bool grey = solver.allGrey();
         for (const Light& l : level.lights)
