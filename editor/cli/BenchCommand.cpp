@@ -276,12 +276,25 @@ public:
     explicit Csv(std::string header) { m_text << header << "\n"; }
     template <typename... T> void row(const T&... values) {
         bool first = true;
-        ((m_text << (first ? "" : ",") << values, first = false), ...);
+        ((m_text << (first ? "" : ",") << field(values), first = false), ...);
         m_text << "\n";
     }
     Status write(const std::string& path) const { return writeFileAtomically(path, m_text.str()); }
 
 private:
+    /// One field, quoted as RFC 4180 says when it holds a comma, a quote or a line break
+    /// ("place a module, undo").
+    template <typename T> static std::string field(const T& value) {
+        std::ostringstream text;
+        text << value;
+        const std::string plain = text.str();
+        if (plain.find_first_of(",\"\n") == std::string::npos)
+            return plain;
+        std::string quoted = "\"";
+        for (char c : plain)
+            quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+        return quoted + "\"";
+    }
     std::ostringstream m_text;
 };
 
