@@ -349,17 +349,23 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     const int f = m_fieldSize;
     const int groups = static_cast<int>(m_groups.size());
     const bool exchange = m_settings.depth > 0;
-    // Run body(task) over all cell slices, on the worker threads when the level is large
-    // enough that splitting pays for the synchronisation (one per bounce iteration).
-    const bool threaded = m_cellSlot.size() >= 64;
-    auto forRange = [&](std::size_t count, const std::function<void(std::size_t, std::size_t)>& body) {
+    // Run body over the cell slices on the worker threads where splitting pays for the
+    // synchronisation. Projection and reconstruction (one each) pay from about 16 cells:
+    // cedec_scale (36 cells) projects and reconstructs 1.4x faster on two threads, while on
+    // default (12) the loop then runs on data the other core wrote and loses what they gain.
+    // The bounce loop synchronises once per iteration, about 6 us here, which costs more
+    // than it saves below 64 cells (cedec_scale: 0.10 ms serial, 0.16 threaded).
+    const bool threadStages = m_cellSlot.size() >= 16;
+    const bool threadLoop = m_cellSlot.size() >= 64;
+    auto forRange = [](bool threaded, std::size_t count,
+                       const std::function<void(std::size_t, std::size_t)>& body) {
         if (threaded)
             parallelFor(count, 1, body);
         else
             body(0, count);
     };
     auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
-        forRange(m_cellTasks.size(), [&](std::size_t b, std::size_t e) {
+        forRange(threadStages, m_cellTasks.size(), [&](std::size_t b, std::size_t e) {
             for (std::size_t t = b; t < e; ++t)
                 body(m_cellTasks[t]);
         });
@@ -460,7 +466,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             result.iterations = it;
             const std::vector<Mat>& before = sent[now];
             std::vector<Mat>& after = sent[1 - now];
-            forRange(tasks, [&](std::size_t b, std::size_t e) {
+            forRange(threadLoop, tasks, [&](std::size_t b, std::size_t e) {
                 for (std::size_t ti = b; ti < e; ++ti) {
                     const CellTask& t = m_cellTasks[ti];
                     const Group& g = m_groups[t.group];
