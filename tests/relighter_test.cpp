@@ -4,6 +4,7 @@
 #include "TestLevels.h"
 
 #include "mrt/level/LevelIO.h"
+#include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/Relighter.h"
 
 #include <gtest/gtest.h>
@@ -324,4 +325,50 @@ TEST(Relighter, AnUndoCopiesOnlyTheCellsTheEditWrote) {
     auto whole = fresh(level, mrtSettings());
     EXPECT_EQ(shown->direct, whole->direct);
     EXPECT_LE(test::relativeRms(shown->indirect, whole->indirect), 1e-3);
+}
+
+// Probes for dynamic objects, while the editor holds the last answer: a light moved updates the
+// other of two probe sets instead of building one, the new probes equal a fresh relight's, and
+// an answer still held keeps its probes' values (a third set is built instead).
+TEST(Relighter, AHeldAnswerKeepsItsProbesAndTheNextUpdatesTheOtherSet) {
+    const RelightSettings s = mrtSettings();
+    Level level = test::smallMaze();
+    Object ball;
+    ball.position = {1.5 * level.cellSize, 1.0, 0.5 * level.cellSize};
+    level.objects.push_back(ball);
+    auto probesDiffer = [](const LevelLighting& a, const LevelLighting& b) {
+        const std::vector<float>&x = a.probes->shData(), &y = b.probes->shData();
+        EXPECT_EQ(x.size(), y.size());
+        double worst = 0, largest = 0;
+        for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+            worst = std::max(worst, std::abs(double(x[i]) - y[i]));
+            largest = std::max(largest, std::abs(double(y[i])));
+        }
+        return worst / largest;
+    };
+    Relighter live;
+    auto last = *live.relight(level, s);
+    ASSERT_TRUE(last->probes);
+    EXPECT_TRUE(last->plan["probes_built"].get<bool>());
+    for (int step = 1; step <= 4; ++step) {
+        level.lights[0].position.x += 0.3; // stays inside the maze
+        auto next = *live.relight(level, s);
+        ASSERT_TRUE(next->probes);
+        // Built for the first two answers; then the set nobody holds is updated.
+        EXPECT_EQ(next->plan["probes_built"].get<bool>(), step == 1) << "step " << step;
+        EXPECT_NE(next->probes.get(), last->probes.get());
+        // The exact path: what a fresh relight gives, to float noise.
+        EXPECT_LT(probesDiffer(*next, *fresh(level, s)), 1e-6) << "step " << step;
+        last = next; // the editor drops the answer before the last
+    }
+    // Hold an answer through two more relights: its probes do not change.
+    const auto kept = last;
+    const std::vector<float> keptSh = kept->probes->shData();
+    for (int step = 0; step < 2; ++step) {
+        level.lights[0].position.x -= 0.3;
+        last = *live.relight(level, s);
+        EXPECT_EQ(last->plan["probes_built"].get<bool>(), step == 1) << "both sets held";
+    }
+    EXPECT_EQ(kept->probes->shData(), keptSh);
+    EXPECT_GT(probesDiffer(*last, *kept), 1e-3); // the light did move
 }

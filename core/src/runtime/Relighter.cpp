@@ -12,6 +12,7 @@
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -215,8 +216,10 @@ struct Relighter::State {
     /// neighbourhood that survive layout edits.
     std::unique_ptr<MrtSolver> solver;
     MrtSolver::LinkCache links;
-    /// Probes for the current solver; replaced rather than updated while a result holds them.
-    std::shared_ptr<LightProbes> probes;
+    /// Probes for the current solver, two sets as with the meshes: the editor holds the last
+    /// answer (and its probes) while the next is computed, so a relight updates the other
+    /// set, and builds one only when both are held.
+    std::array<std::shared_ptr<LightProbes>, 2> probes;
     std::string solverKey;
     /// The bounce loop's state after the last MRT answer (`warmFor`; compared, never
     /// dereferenced), where the next update() starts.
@@ -682,7 +685,7 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
             state.solver =
                 std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt, CacheLog{}, &state.links);
             state.solverKey = solverKey;
-            state.probes.reset();
+            state.probes = {};
         }
         plan["pairs"] = {{"cells_recomposed", state.links.recomposed - recomposedBefore},
                          {"cells_reused", state.links.reused - reusedBefore},
@@ -743,12 +746,17 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
         if (!level.objects.empty()) {
             // Probes light the dynamic objects; a result handed out keeps its own.
             t = Clock::now();
-            if (!state.probes || state.probes.use_count() > 1)
-                state.probes = std::make_shared<LightProbes>(level, mesh, *state.cache, mrt);
-            state.probes->update(result, lighting->direct);
-            lighting->probes = state.probes;
+            auto& [probes, spare] = state.probes;
+            if (probes && probes.use_count() > 1)
+                std::swap(probes, spare);
+            const bool build = !probes || probes.use_count() > 1;
+            if (build) // a held set stays with its answer
+                probes = std::make_shared<LightProbes>(level, mesh, *state.cache, mrt);
+            probes->update(result, lighting->direct);
+            lighting->probes = probes;
             lighting->stages["probes"] = msSince(t);
-            plan["probe_count"] = state.probes->probeCount();
+            plan["probe_count"] = probes->probeCount();
+            plan["probes_built"] = build;
         }
         lighting->k = state.solver->usedK();
         lighting->depth = settings.depth;
