@@ -114,14 +114,17 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                 reconstruct.middleCols(k + a * f, f) = pin;
                 receive.middleCols(a * f, f) = p * pin;
                 // Outgoing through X: the indirect light's radiosity (via the basis) ...
-                sendW.middleRows(a * f, f) = q * r;
+                if (k > 0) // (a black module has no basis: sendW has no storage)
+                    sendW.middleRows(a * f, f) = q * r;
                 // ... and the light injected through each side E, reflected once exactly.
                 for (int e = 0; e < S; ++e)
                     exchange.block(a * f, e * f, f, f) =
                         q * io.irradianceFromField[type][sides[e]];
             }
-            project.bottomRows(f * S) += sendW * p;
-            exchange += sendW * receive;
+            if (k > 0) {
+                project.bottomRows(f * S) += sendW * p;
+                exchange += sendW * receive;
+            }
             Channel& ch = ops->channels[c];
             ch.project = project.cast<float>();
             ch.exchange = exchange.cast<float>();
