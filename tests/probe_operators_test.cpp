@@ -34,9 +34,8 @@ ModuleCache& sharedCache() {
         s.resolution = kResolution;
         return ModuleCache(dir, s);
     }();
-    static const struct Cleanup {
-        ~Cleanup() { fs::remove_all(dir); }
-    } cleanup;
+    // No cleanup here: under ctest the folder is shared with the other test processes, and
+    // test::cacheDir() removes its private folders itself.
     return cache;
 }
 
