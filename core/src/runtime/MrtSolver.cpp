@@ -374,8 +374,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         });
     };
 
-    // Per group: y0 = [w0; direct fields] and the state x = [w; incoming fields], each
-    // (k + f S) x 3 m with channel-major column blocks (column c * m + j: cell j, channel c).
+    // Per group: y0 = [w0; s0] (the projected direct light, and what the cell sends before
+    // any light arrives) and the state x = [w; incoming fields], each (k + f S) x 3 m with
+    // channel-major column blocks (column c * m + j: cell j, channel c).
     auto start = std::chrono::steady_clock::now();
     // `sent`: what every cell sends, twice: the bounce loop reads one and writes the other.
     std::vector<Mat> y0(groups), x(groups);

@@ -131,8 +131,9 @@ public:
 
     /// The bounce loop's state after relight() or update(), kept so that the solver of the
     /// next layout can start from it. Per group of the solver that made it (column c * m + j
-    /// is cell j's channel c): the state x, the projected direct light y0, the fields each
-    /// cell sends, and the sent fields its destinations last updated for.
+    /// is cell j's channel c): the state x, the projected direct light y0 = [w0; s0] (see
+    /// Channel::project), the fields each cell sends, and the sent fields its destinations
+    /// last updated for.
     struct WarmState {
         std::vector<Eigen::MatrixXf> y0, x, sent, notified;
         std::vector<std::pair<int, int>> cellSlot; ///< cell -> (group, index within group)
