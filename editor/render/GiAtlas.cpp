@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #if defined(__F16C__)
 #include <immintrin.h>
 #endif
@@ -62,20 +63,19 @@ CoincidentGroups findCoincident(const LevelMesh& mesh) {
     return groups;
 }
 
-/// The values with each coincident group replaced by its mean.
-std::vector<Vec3> blendCoincident(const CoincidentGroups& groups, const std::vector<Vec3>& values) {
-    std::vector<Vec3> out = values;
+/// Each coincident group's mean of `values`.
+std::vector<Vec3> groupMeans(const CoincidentGroups& groups, const std::vector<Vec3>& values) {
+    std::vector<Vec3> means;
+    means.reserve(groups.ends.size());
     std::uint32_t begin = 0;
     for (std::uint32_t end : groups.ends) {
         Vec3 sum;
         for (std::uint32_t k = begin; k < end; ++k)
             sum += values[groups.vertices[k]];
-        sum = sum / double(end - begin);
-        for (std::uint32_t k = begin; k < end; ++k)
-            out[groups.vertices[k]] = sum;
+        means.push_back(sum / double(end - begin));
         begin = end;
     }
-    return out;
+    return means;
 }
 
 /// What the coincident groups depend on: the cells' placement, cell size and resolution.
@@ -88,77 +88,101 @@ std::vector<int> layoutKey(const Level& level, int resolution) {
 
 } // namespace
 
+std::size_t GiAtlas::tileHalves() const {
+    const std::size_t side = std::size_t(m_resolution + 1 + kTilePadding);
+    return side * side * 4;
+}
+
 void GiAtlas::update(const LitLevel& lit) {
     m_maxError = 0;
     if (!lit.level || !lit.lighting || !lit.lighting->mesh) {
+        m_slots.clear();
         m_tiles.clear();
+        m_groupsKey.clear();
         return;
     }
     const LevelMesh& mesh = *lit.lighting->mesh;
-    m_resolution = mesh.resolution();
-    // The groups depend on the layout only: a light drag reuses them.
-    std::vector<int> layout = layoutKey(*lit.level, m_resolution);
+    // The groups and tile slots depend on the layout only: a light drag reuses them.
+    std::vector<int> layout = layoutKey(*lit.level, mesh.resolution());
     if (layout != m_groupsKey) {
+        m_resolution = mesh.resolution();
         m_groups = findCoincident(mesh);
+        m_groupOf.assign(mesh.vertices().size(), -1);
+        for (std::uint32_t g = 0, begin = 0; g < m_groups.ends.size(); begin = m_groups.ends[g++])
+            for (std::uint32_t k = begin; k < m_groups.ends[g]; ++k)
+                m_groupOf[m_groups.vertices[k]] = std::int32_t(g);
+        m_slots.clear();
+        m_slotFirstVertex.clear();
+        for (int c = 0; c < mesh.cellCount(); ++c) {
+            const Cell& cell = lit.level->cells[c];
+            const ModuleMesh& module = mesh.moduleMesh(cell.module);
+            for (int f = 0; f < static_cast<int>(module.faces().size()); ++f) {
+                const FaceKey key{cell.x, cell.z, static_cast<std::uint8_t>(cell.module),
+                                  static_cast<std::uint16_t>(cell.rotation),
+                                  static_cast<std::uint8_t>(f)};
+                m_slots[key] = static_cast<std::uint32_t>(m_slotFirstVertex.size());
+                m_slotFirstVertex.push_back(
+                    std::uint32_t(mesh.cellFirstVertex(c) + module.faces()[f].firstVertex));
+            }
+        }
+        m_tiles.assign(m_slotFirstVertex.size() * tileHalves(), 0);
         m_groupsKey = std::move(layout);
-        m_tiles.clear(); // same layout: tiles are overwritten in place
     }
-    const std::vector<Vec3> indirect = blendCoincident(m_groups, lit.lighting->indirect);
-    std::vector<Vec3> reference;
+    const std::vector<Vec3>& indirect = lit.lighting->indirect;
+    const std::vector<Vec3> means = groupMeans(m_groups, indirect);
     const bool hasReference =
         lit.reference && lit.reference->mesh && lit.reference->indirect.size() == indirect.size();
+    std::vector<Vec3> referenceMeans;
     if (hasReference)
-        reference = blendCoincident(m_groups, lit.reference->indirect);
-    const int t = m_resolution + 1;
-    for (int c = 0; c < mesh.cellCount(); ++c) {
-        const Cell& cell = lit.level->cells[c];
-        const ModuleMesh& module = mesh.moduleMesh(cell.module);
-        const int first = mesh.cellFirstVertex(c);
-        for (int f = 0; f < static_cast<int>(module.faces().size()); ++f) {
-            const FaceKey key{cell.x, cell.z, static_cast<std::uint8_t>(cell.module),
-                              static_cast<std::uint16_t>(cell.rotation),
-                              static_cast<std::uint8_t>(f)};
-            std::vector<float>& tile = m_tiles[key];
-            tile.assign(std::size_t(t) * t * 4, 0.0f);
-            const int fv = first + module.faces()[f].firstVertex;
-            for (int j = 0; j < t; ++j)
-                for (int i = 0; i < t; ++i) {
-                    const int v = fv + j * t + i;
-                    float* px = &tile[(std::size_t(j) * t + i) * 4];
-                    px[0] = float(indirect[v].x);
-                    px[1] = float(indirect[v].y);
-                    px[2] = float(indirect[v].z);
-                    if (hasReference) {
-                        const Vec3 d = indirect[v] - reference[v];
-                        const double e = (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0;
-                        px[3] = float(e);
-                        m_maxError = std::max(m_maxError, e);
-                    }
+        referenceMeans = groupMeans(m_groups, lit.reference->indirect);
+    // Each tile packed once here, its padding row and column repeating its last texels, so
+    // writeTexels() is row copies.
+    const int t = m_resolution + 1, side = t + kTilePadding;
+    const std::size_t halves = tileHalves();
+    for (std::size_t slot = 0; slot < m_slotFirstVertex.size(); ++slot) {
+        std::uint16_t* tile = &m_tiles[slot * halves];
+        const std::uint32_t fv = m_slotFirstVertex[slot];
+        for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i) {
+                const std::uint32_t v =
+                    fv + std::uint32_t(std::min(j, t - 1) * t + std::min(i, t - 1));
+                const std::int32_t g = m_groupOf[v];
+                const Vec3& e = g >= 0 ? means[std::size_t(g)] : indirect[v];
+                float px[4] = {float(e.x), float(e.y), float(e.z), 0.0f};
+                if (hasReference) {
+                    const Vec3 d =
+                        e - (g >= 0 ? referenceMeans[std::size_t(g)] : lit.reference->indirect[v]);
+                    const double err = (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0;
+                    px[3] = float(err);
+                    m_maxError = std::max(m_maxError, err);
                 }
-        }
+                packHalf4(px, tile + (std::size_t(j) * side + i) * 4);
+            }
     }
 }
 
 std::vector<std::uint16_t> GiAtlas::texels(const LevelGeometry& geometry) const {
-    const int w = geometry.atlasWidth(), h = geometry.atlasHeight();
-    std::vector<std::uint16_t> out(std::size_t(w) * h * 4, 0);
-    const int t = geometry.tileSize();
-    if (m_resolution + 1 != t)
-        return out; // lit at another resolution: nothing matches
-    for (const RenderFace& face : geometry.faces()) {
-        auto it = m_tiles.find(face.key);
-        if (it == m_tiles.end())
-            continue;
-        const std::vector<float>& tile = it->second;
-        // The tile plus a padding row and column that repeat its last texels.
-        for (int j = 0; j < t + kTilePadding; ++j)
-            for (int i = 0; i < t + kTilePadding; ++i) {
-                const int si = std::min(i, t - 1), sj = std::min(j, t - 1);
-                const float* src = &tile[(std::size_t(sj) * t + si) * 4];
-                packHalf4(src, &out[(std::size_t(face.tileY + j) * w + face.tileX + i) * 4]);
-            }
-    }
+    std::vector<std::uint16_t> out(std::size_t(geometry.atlasWidth()) * geometry.atlasHeight() * 4);
+    writeTexels(geometry, out.data());
     return out;
+}
+
+void GiAtlas::writeTexels(const LevelGeometry& geometry, std::uint16_t* out) const {
+    const int w = geometry.atlasWidth(), h = geometry.atlasHeight();
+    std::memset(out, 0, std::size_t(w) * h * 4 * sizeof(std::uint16_t));
+    const int side = geometry.tileSize() + kTilePadding;
+    if (m_tiles.empty() || m_resolution + 1 != geometry.tileSize())
+        return; // lit at another resolution: nothing matches
+    const std::size_t halves = tileHalves(), row = std::size_t(side) * 4;
+    for (const RenderFace& face : geometry.faces()) {
+        auto it = m_slots.find(face.key);
+        if (it == m_slots.end())
+            continue; // a face edited in since the relight: no light yet
+        const std::uint16_t* tile = &m_tiles[it->second * halves];
+        for (int j = 0; j < side; ++j)
+            std::memcpy(&out[(std::size_t(face.tileY + j) * w + face.tileX) * 4], tile + j * row,
+                        row * sizeof(std::uint16_t));
+    }
 }
 
 } // namespace mrt::render

@@ -31,13 +31,23 @@ public:
     /// RGBA half-float texels of the atlas for `geometry`: rgb indirect irradiance (W/m^2),
     /// a |indirect - reference| (mean over RGB). Faces with no tile are zero.
     std::vector<std::uint16_t> texels(const LevelGeometry& geometry) const;
+    /// The same into `out` (atlasWidth x atlasHeight x 4 halves, e.g. a mapped staging buffer).
+    void writeTexels(const LevelGeometry& geometry, std::uint16_t* out) const;
 
 private:
+    /// Texels of one padded tile: (N + 1 + kTilePadding)^2 x RGBA.
+    std::size_t tileHalves() const;
+
     int m_resolution = 0;
     double m_maxError = 0;
-    std::unordered_map<FaceKey, std::vector<float>, FaceKeyHash> m_tiles; ///< 4 floats / texel
+    // Per layout (rebuilt when cells, cell size or resolution change; a light drag keeps it):
+    std::unordered_map<FaceKey, std::uint32_t, FaceKeyHash> m_slots; ///< face -> tile index
+    std::vector<std::uint32_t> m_slotFirstVertex; ///< tile index -> first mesh vertex
+    std::vector<std::int32_t> m_groupOf;          ///< vertex -> coincident group, or -1
     CoincidentGroups m_groups;
     std::vector<int> m_groupsKey;
+    // Per relight: every tile, padded and packed as the atlas holds it.
+    std::vector<std::uint16_t> m_tiles;
 };
 
 } // namespace mrt::render

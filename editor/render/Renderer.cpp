@@ -443,8 +443,7 @@ void Renderer::prepare(const RenderScene& scene, VkExtent2D extent) {
         m_atlasDirty = true;
     }
     if (m_atlasDirty) {
-        const std::vector<std::uint16_t> texels = m_atlas.texels(*m_geometry);
-        std::memcpy(m_atlasStaging.mapped(), texels.data(), texels.size() * 2);
+        m_atlas.writeTexels(*m_geometry, static_cast<std::uint16_t*>(m_atlasStaging.mapped()));
     }
 
     // Which lights can reach which cells.
