@@ -58,6 +58,7 @@ if(MRT_BUILD_EDITOR)
     app/GiPanel.cpp
     app/HelpOverlay.cpp
     app/StatusBar.cpp
+    app/PanelBackgrounds.cpp
   )
   target_include_directories(mrt-editor PRIVATE app)
   target_link_libraries(mrt-editor PRIVATE mrt_render PkgConfig::IMGUI glfw CLI11::CLI11 mrt_warnings)

@@ -83,6 +83,10 @@ if(MRT_BUILD_EDITOR)
   mrt_add_test(render_test)
   target_link_libraries(render_test PRIVATE mrt_render)
   target_compile_definitions(render_test PRIVATE MRT_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")
+  # The editor's panel backgrounds as clears (ImGui headless, no device).
+  mrt_add_test(panel_backgrounds_test ${PROJECT_SOURCE_DIR}/editor/app/PanelBackgrounds.cpp)
+  target_include_directories(panel_backgrounds_test PRIVATE ${PROJECT_SOURCE_DIR}/editor/app)
+  target_link_libraries(panel_backgrounds_test PRIVATE PkgConfig::IMGUI Vulkan::Vulkan)
   # mrt-editor under Xvfb driven by xdotool; skipped (77) when xvfb-run or xdotool is missing.
   add_test(NAME gui_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_test.sh $<TARGET_FILE:mrt-editor>

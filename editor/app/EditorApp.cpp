@@ -50,18 +50,17 @@ void chooseSolverThreads(const render::VulkanContext& context, int requested) {
     if (requested > 0)
         setWorkerThreadCount(requested);
     else if (context.rasterizesOnCpu())
-        setWorkerThreadCount(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2));
+        setWorkerThreadCount(
+            std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2));
     else
         setWorkerThreadCount(0);
 }
-
 
 using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
-
 
 std::string stateDir(const char* xdgVar, const char* fallback) {
     if (const char* x = std::getenv(xdgVar); x && *x)
@@ -325,9 +324,8 @@ void EditorApp::quit() {
 }
 
 void EditorApp::autosave() {
-    if (!dirty() ||
-        std::chrono::duration<double>(Clock::now() - m_lastAutosave).count() <
-            m_options.autosaveSeconds)
+    if (!dirty() || std::chrono::duration<double>(Clock::now() - m_lastAutosave).count() <
+                        m_options.autosaveSeconds)
         return;
     m_lastAutosave = Clock::now();
     const std::string target = m_path.empty() ? untitledPath() : m_path;
@@ -386,6 +384,14 @@ void EditorApp::coverWithWindow() {
     const int y1 = int(std::floor((lo.y + size.y) * scale.y)) - 1;
     if (x1 > x0 && y1 > y0)
         m_covered.push_back({x0, y0, x1 - x0, y1 - y0});
+}
+
+bool EditorApp::beginPanel(const char* name, ImGuiWindowFlags flags) {
+    if (!ImGui::Begin(name, nullptr, flags | ImGuiWindowFlags_NoBackground))
+        return false;
+    m_backgrounds.windowBackground(!(flags & ImGuiWindowFlags_NoTitleBar));
+    coverWithWindow();
+    return true;
 }
 
 void EditorApp::writeUiMap() {
@@ -709,6 +715,7 @@ void EditorApp::drawRecoveryPrompt() {
 
 void EditorApp::drawUi() {
     m_covered.clear();
+    m_backgrounds.reset();
     static MainMenu menu;
     static PalettePanel palette;
     static MapPanel map;
@@ -755,7 +762,8 @@ void EditorApp::frame() {
         glfwSetWindowShouldClose(m_window, GLFW_FALSE);
         quit();
     }
-    pollRelight(false);
+    if (!m_relightInFrame)
+        pollRelight(false);
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -764,16 +772,21 @@ void EditorApp::frame() {
     drawUi();
     handleViewportMouse();
     ImGui::Render();
-    pollRelight(false); // an edit this frame is relit from now on
+    if (!m_relightInFrame)
+        pollRelight(false); // an edit this frame is relit from now on
     const render::RenderScene s = scene();
     const auto renderStart = Clock::now();
-    m_target->drawFrame(*m_renderer, s, [](VkCommandBuffer cmd) {
-        ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+    // Not waited for: the next frame's input and ImGui run while the device draws this one
+    // (drawFrame waits for it before touching its buffers).
+    m_target->drawFrame(*m_renderer, s, [this](VkCommandBuffer cmd) {
+        m_backgrounds.render(ImGui::GetDrawData(), cmd);
     });
     m_renderMs = msSince(renderStart);
     autosave();
     writeUiMap();
-    m_frameTimes.push_back(msSince(start));
+    m_frameTiming = {std::chrono::duration<double, std::milli>(renderStart - start).count(),
+                     m_renderMs, msSince(start)};
+    m_frameTimes.push_back(m_frameTiming.total);
     if (m_frameTimes.size() > 30)
         m_frameTimes.pop_front();
     double sum = 0;
@@ -897,7 +910,8 @@ void printBench(const char* where, const Level& level, int frames, unsigned w, u
                 const std::string& device, const std::vector<double>& gi,
                 const std::vector<double>& render, const std::vector<double>& total,
                 const std::vector<double>& shadows, bool sync, const std::vector<double>& prepare,
-                const std::vector<double>& gpuShadow, const std::vector<double>& gpuMain) {
+                const std::vector<double>& gpuShadow, const std::vector<double>& gpuMain,
+                const std::vector<double>* ui = nullptr) {
     const Percentiles g = percentiles(gi), r = percentiles(render), t = percentiles(total);
     double shadowMean = 0;
     for (double s : shadows)
@@ -908,6 +922,10 @@ void printBench(const char* where, const Level& level, int frames, unsigned w, u
                 device.c_str(), workerThreadCount());
     std::printf("  GI (%s)   median %8.2f ms  p95 %8.2f ms\n",
                 sync ? "in frame" : "worker, per relight", g.median, g.p95);
+    if (ui) {
+        const Percentiles u = percentiles(*ui);
+        std::printf("  UI (ImGui, input)  median %8.2f ms  p95 %8.2f ms\n", u.median, u.p95);
+    }
     std::printf(
         "  render       median %8.2f ms  p95 %8.2f ms  (shadow maps redrawn per frame: %.2f)\n",
         r.median, r.p95, shadowMean);
@@ -915,8 +933,9 @@ void printBench(const char* where, const Level& level, int frames, unsigned w, u
                       gm = percentiles(gpuMain);
     std::printf("    of which   CPU prepare median %.2f ms; device: shadow passes median %.2f ms "
                 "(p95 %.2f), "
-                "main pass + UI median %.2f ms (p95 %.2f)\n",
-                p.median, gs.median, gs.p95, gm.median, gm.p95);
+                "main pass + UI median %.2f ms (p95 %.2f)%s\n",
+                p.median, gs.median, gs.p95, gm.median, gm.p95,
+                ui ? "; render also waits for the frame before" : "");
     std::printf("  frame        median %8.2f ms  p95 %8.2f ms  -> %.1f fps (median)\n", t.median,
                 t.p95, t.median > 0 ? 1000.0 / t.median : 0.0);
 }
@@ -928,13 +947,16 @@ int EditorApp::runBenchmark() {
         std::fprintf(stderr, "mrt-editor: --bench-frames needs a level with a light\n");
         return 2;
     }
+    // Each benchmark frame is the editor's own frame(), so it measures what a user sees: the
+    // device draws frame n while the CPU builds frame n + 1's UI, and frame n + 1's
+    // preparation waits for it. The time of a frame is start to start.
     Relighter relighter;
+    m_relightInFrame = m_options.benchSync;
     const Vec3 start = level().lights[0].position;
-    std::vector<double> gi, render, total, shadows, prepare, gpuShadow, gpuMain;
+    std::vector<double> gi, render, total, shadows, prepare, gpuShadow, gpuMain, ui;
     const int warmup = 3;
     for (int f = 0; f < m_options.benchFrames + warmup; ++f) {
         const auto t0 = Clock::now();
-        glfwPollEvents();
         apply(MoveLight{0, benchLightPosition(start, level().cellSize, f)});
         double giMs = 0;
         if (m_options.benchSync) {
@@ -946,27 +968,16 @@ int EditorApp::runBenchmark() {
             }
             m_lit = {std::make_shared<const Level>(level()), *lighting, nullptr};
             giMs = msSince(tg);
-        } else {
-            pollRelight(false);
-            if (m_lit.lighting && (gi.empty() || gi.back() != m_lit.lighting->milliseconds))
-                giMs = m_lit.lighting->milliseconds;
         }
-        const auto tr = Clock::now();
-        ImGui_ImplVulkan_NewFrame();
-        ImGui_ImplGlfw_NewFrame();
-        ImGui::NewFrame();
-        drawUi();
-        ImGui::Render();
-        m_target->drawFrame(*m_renderer, scene(), [](VkCommandBuffer cmd) {
-            ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
-        });
-        m_target->waitIdle();
-        const double renderMs = msSince(tr);
-        m_renderMs = renderMs;
+        frame();
+        if (!m_options.benchSync && m_lit.lighting &&
+            (gi.empty() || gi.back() != m_lit.lighting->milliseconds))
+            giMs = m_lit.lighting->milliseconds;
         if (f >= warmup) {
             if (m_options.benchSync || giMs > 0)
                 gi.push_back(giMs);
-            render.push_back(renderMs);
+            ui.push_back(m_frameTiming.ui);
+            render.push_back(m_frameTiming.render);
             total.push_back(msSince(t0));
             shadows.push_back(m_renderer->stats().shadowMapsRendered);
             prepare.push_back(m_renderer->stats().prepareMs);
@@ -974,9 +985,11 @@ int EditorApp::runBenchmark() {
             gpuMain.push_back(m_renderer->stats().gpuMainMs);
         }
     }
+    m_target->waitIdle();
+    m_relightInFrame = false;
     printBench("window", level(), m_options.benchFrames, m_target->extent().width,
                m_target->extent().height, m_context->deviceName(), gi, render, total, shadows,
-               m_options.benchSync, prepare, gpuShadow, gpuMain);
+               m_options.benchSync, prepare, gpuShadow, gpuMain, &ui);
     return 0;
 }
 

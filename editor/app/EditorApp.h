@@ -3,6 +3,7 @@
 #include "Camera.h"
 #include "FileBrowser.h"
 #include "LitLevel.h"
+#include "PanelBackgrounds.h"
 #include "RelightWorker.h"
 #include "RenderScene.h"
 #include "ViewMode.h"
@@ -45,7 +46,7 @@ struct EditorOptions {
     bool validation = false;
     int shadowMapSize = 512;                        ///< texels per cube shadow face edge
     render::ViewMode view = render::ViewMode::Full; ///< the view mode to start in
-    std::string uiMapPath; ///< write widget positions here each frame (GUI tests)
+    std::string uiMapPath;        ///< write widget positions here each frame (GUI tests)
     double autosaveSeconds = 120; ///< an edited level is autosaved this often
     /// Solver worker threads; 0: all cores, or half of them when the renderer rasterizes on
     /// the CPU (lavapipe), where both threads fought lavapipe's own for 2 cores.
@@ -146,6 +147,11 @@ public:
     /// The current ImGui window (between Begin and End) is opaque: the renderer does not
     /// shade the level under it this frame.
     void coverWithWindow();
+    /// ImGui::Begin for an opaque panel: its background is a clear (PanelBackgrounds) and
+    /// the 3D view is not shaded under it (coverWithWindow). False when collapsed; call
+    /// ImGui::End() either way.
+    bool beginPanel(const char* name, ImGuiWindowFlags flags = 0);
+    PanelBackgrounds& backgrounds() { return m_backgrounds; }
 
 private:
     int runBenchmark();
@@ -212,8 +218,17 @@ private:
 
     double m_fps = 0, m_renderMs = 0;
     std::deque<double> m_frameTimes;
+    /// Where the last frame() spent its time, ms (the benchmark reads it).
+    struct FrameTiming {
+        double ui = 0;     ///< ImGui's CPU side: new frame, panels, input, Render()
+        double render = 0; ///< drawFrame: waiting for the frame before, prepare, record, present
+        double total = 0;  ///< the whole frame(), start to end
+    } m_frameTiming;
+    /// True while a benchmark relights inside the frame itself: frame() leaves the worker idle.
+    bool m_relightInFrame = false;
     std::map<std::string, std::pair<float, float>> m_uiMap;
     std::vector<render::PixelRect> m_covered; ///< this frame's opaque windows, framebuffer px
+    PanelBackgrounds m_backgrounds;           ///< this frame's panel backgrounds, as clears
     /// Key presses since the last frame, from GLFW's callback: ImGui 1.86 polls key state
     /// once a frame and loses a press released within it (scripted input, fast typists).
     struct KeyPress {

@@ -25,11 +25,10 @@ void GiPanel::draw(EditorApp& app) {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(display.x - 8 - 300, 414), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(300, display.y - 414 - 30), ImGuiCond_FirstUseEver);
-    if (!ImGui::Begin("GI")) {
+    if (!app.beginPanel("GI")) {
         ImGui::End();
         return;
     }
-    app.coverWithWindow();
     const RelightSettings s = app.relightSettings();
     int method = int(s.method);
     if (ImGui::Combo("method", &method, "reference\0mrt\0"))

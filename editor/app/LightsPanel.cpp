@@ -28,11 +28,10 @@ void LightsPanel::draw(EditorApp& app) {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(display.x - 8 - 300, 28), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(300, 250), ImGuiCond_FirstUseEver);
-    if (!ImGui::Begin("Lights")) {
+    if (!app.beginPanel("Lights")) {
         ImGui::End();
         return;
     }
-    app.coverWithWindow();
     if (ImGui::Button("Add point light"))
         app.addLight(LightType::Point);
     app.markItem("add_point_light");

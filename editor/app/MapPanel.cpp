@@ -14,12 +14,10 @@ void MapPanel::draw(EditorApp& app) {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(8, display.y - 30 - 330), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(330, 330), ImGuiCond_FirstUseEver);
-    if (!ImGui::Begin("Map", nullptr,
-                      ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse)) {
+    if (!app.beginPanel("Map", ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse)) {
         ImGui::End();
         return;
     }
-    app.coverWithWindow();
     const Level& level = app.level();
     const float s = float(level.cellSize);
     const ImVec2 origin = ImGui::GetCursorScreenPos();
@@ -47,8 +45,8 @@ void MapPanel::draw(EditorApp& app) {
     const bool hovered = ImGui::IsItemHovered();
     ImDrawList* dl = ImGui::GetWindowDrawList();
     dl->PushClipRect(origin, ImVec2(origin.x + avail.x, origin.y + avail.y), true);
-    dl->AddRectFilled(origin, ImVec2(origin.x + avail.x, origin.y + avail.y),
-                      IM_COL32(24, 26, 30, 255));
+    app.backgrounds().fill(origin, ImVec2(origin.x + avail.x, origin.y + avail.y),
+                           IM_COL32(24, 26, 30, 255));
 
     // Grid.
     const auto [wx0, wz0] = toWorld(origin);

@@ -12,11 +12,10 @@ void ObjectsPanel::draw(EditorApp& app) {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(display.x - 8 - 300, 286), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(300, 120), ImGuiCond_FirstUseEver);
-    if (!ImGui::Begin("Objects")) {
+    if (!app.beginPanel("Objects")) {
         ImGui::End();
         return;
     }
-    app.coverWithWindow();
     const Level& level = app.level();
     if (ImGui::Button("Add sphere")) {
         Object o;

@@ -38,11 +38,10 @@ const char* kToolNames[] = {"Place (B)", "Erase (E)", "Rotate (R)",
 void PalettePanel::draw(EditorApp& app) {
     ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(236, 300), ImGuiCond_FirstUseEver);
-    if (!ImGui::Begin("Palette")) {
+    if (!app.beginPanel("Palette")) {
         ImGui::End();
         return;
     }
-    app.coverWithWindow();
     const float size = 38.0f;
     for (int i = 0; i < kModuleTypeCount; ++i) {
         const ModuleType type = kAllModuleTypes[i];

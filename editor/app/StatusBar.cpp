@@ -17,8 +17,7 @@ void StatusBar::draw(EditorApp& app) {
         ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
         ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
     ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 2));
-    if (ImGui::Begin("##status", nullptr, flags)) {
-        app.coverWithWindow();
+    if (app.beginPanel("##status", flags)) {
         const std::string name = app.filePath().empty()
                                      ? "untitled"
                                      : std::filesystem::path(app.filePath()).filename().string();
