@@ -9,8 +9,8 @@ layout(std430, set = 0, binding = 3) readonly buffer CellLights {
 };
 
 layout(location = 0) in vec3 inPosition;
-layout(location = 1) in vec3 inNormal;
-layout(location = 2) in vec3 inAlbedo;
+layout(location = 1) flat in vec3 inNormal;
+layout(location = 2) flat in vec3 inAlbedo;
 layout(location = 3) in vec2 inAtlasUv;
 layout(location = 4) in vec2 inFaceUv;
 layout(location = 5) flat in int inCell;
@@ -40,7 +40,7 @@ float gridLine(vec2 x, float width) {
 }
 
 void main() {
-    vec3 n = normalize(inNormal);
+    vec3 n = inNormal;
     const int mode = kViewMode;
     vec3 color;
     if (mode == VIEW_ALBEDO) {

@@ -10,8 +10,8 @@ layout(location = 4) in vec2 inFaceUv;
 layout(location = 5) in int inCell;
 
 layout(location = 0) out vec3 outPosition;
-layout(location = 1) out vec3 outNormal;
-layout(location = 2) out vec3 outAlbedo;
+layout(location = 1) flat out vec3 outNormal;
+layout(location = 2) flat out vec3 outAlbedo;
 layout(location = 3) out vec2 outAtlasUv;
 layout(location = 4) out vec2 outFaceUv;
 layout(location = 5) flat out int outCell;

@@ -15,13 +15,15 @@ namespace mrt::render {
 
 namespace {
 
-/// One RGBA texel to half floats: one instruction where the CPU converts (F16C), which is
-/// most of the atlas refill after every relight otherwise.
-inline void packHalf4(const float* src, std::uint16_t* dst) {
+/// One RGBA texel to half floats: rgb from `e`, alpha `a`. With F16C one conversion
+/// instruction, the four floats built in a register (assembling them in memory and loading
+/// them back stalled on store forwarding, most of the atlas refill).
+inline void packHalf4(const Vec3& e, float a, std::uint16_t* dst) {
 #if defined(__F16C__)
-    const __m128i h = _mm_cvtps_ph(_mm_loadu_ps(src), _MM_FROUND_TO_NEAREST_INT);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst), h);
+    const __m128 v = _mm_set_ps(a, float(e.z), float(e.y), float(e.x));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst), _mm_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT));
 #else
+    const float src[4] = {float(e.x), float(e.y), float(e.z), a};
     for (int k = 0; k < 4; ++k)
         dst[k] = glm::packHalf1x16(src[k]);
 #endif
@@ -148,15 +150,15 @@ void GiAtlas::update(const LitLevel& lit) {
                     fv + std::uint32_t(std::min(j, t - 1) * t + std::min(i, t - 1));
                 const std::int32_t g = m_groupOf[v];
                 const Vec3& e = g >= 0 ? means[std::size_t(g)] : indirect[v];
-                float px[4] = {float(e.x), float(e.y), float(e.z), 0.0f};
+                float error = 0.0f;
                 if (hasReference) {
                     const Vec3 d =
                         e - (g >= 0 ? referenceMeans[std::size_t(g)] : lit.reference->indirect[v]);
                     const double err = (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0;
-                    px[3] = float(err);
+                    error = float(err);
                     m_maxError = std::max(m_maxError, err);
                 }
-                packHalf4(px, tile + (std::size_t(j) * side + i) * 4);
+                packHalf4(e, error, tile + (std::size_t(j) * side + i) * 4);
             }
     }
 }
