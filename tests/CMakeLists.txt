@@ -93,6 +93,12 @@ if(MRT_BUILD_EDITOR)
                    ${CMAKE_BINARY_DIR}/test_output/gui)
   set_tests_properties(gui_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
     ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
+  # --bench-frames in a window and offscreen: the lines the README documents, with numbers.
+  add_test(NAME gui_bench_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_bench_test.sh $<TARGET_FILE:mrt-editor>
+                   ${PROJECT_SOURCE_DIR}/levels/default.json)
+  set_tests_properties(gui_bench_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+    ENVIRONMENT MRT_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/gui_cache)
   # The same, killed with SIGKILL after an autosave and started again: the autosave is offered
   # and recovered.
   add_test(NAME gui_autosave_test
