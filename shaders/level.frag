@@ -4,9 +4,6 @@
 #include "lighting.glsl"
 
 layout(set = 0, binding = 1) uniform sampler2D giAtlas;           // rgb: indirect E; a: |error|
-layout(std430, set = 0, binding = 3) readonly buffer CellLights {
-    uint cellLights[]; // per cell: bit i: light i can reach it; bit 16 + i: light i is inside it
-};
 
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) flat in vec3 inNormal;
@@ -14,6 +11,7 @@ layout(location = 2) flat in vec3 inAlbedo;
 layout(location = 3) in vec2 inAtlasUv;
 layout(location = 4) in vec2 inFaceUv;
 layout(location = 5) flat in int inCell;
+layout(location = 6) flat in uint inLights; // LightCulling mask of the cell (level.vert)
 
 layout(location = 0) out vec4 outColor;
 
@@ -50,7 +48,7 @@ void main() {
     } else {
         vec3 irradiance = vec3(0.0);
         if (mode != VIEW_INDIRECT)
-            irradiance += directIrradiance(inPosition, n, cellLights[inCell]);
+            irradiance += directIrradiance(inPosition, n, inLights);
         if (mode != VIEW_DIRECT)
             irradiance += textureLod(giAtlas, inAtlasUv, 0.0).rgb;
         vec3 radiance = inAlbedo * irradiance / PI;

@@ -15,6 +15,11 @@ layout(location = 2) flat out vec3 outAlbedo;
 layout(location = 3) out vec2 outAtlasUv;
 layout(location = 4) out vec2 outFaceUv;
 layout(location = 5) flat out int outCell;
+layout(location = 6) flat out uint outLights;
+
+layout(std430, set = 0, binding = 3) readonly buffer CellLights {
+    uint cellLights[]; // per cell: bit i: light i can reach it; bit 16 + i: light i is inside it
+};
 
 // The depth pre-pass and the shading pass (depth test EQUAL) run this same module, so both
 // compute gl_Position with the same instructions. (An `invariant` qualifier would say so too,
@@ -27,5 +32,8 @@ void main() {
     outAtlasUv = inAtlasUv;
     outFaceUv = inFaceUv;
     outCell = inCell;
+    // Read per vertex, not per pixel: a flat input costs lavapipe nothing per pixel, a
+    // storage-buffer load a gather.
+    outLights = cellLights[inCell];
     gl_Position = frame.viewProj * vec4(inPosition, 1.0);
 }
