@@ -1,6 +1,7 @@
 #include "mrt/runtime/MrtSolver.h"
 
 #include "runtime/ApplyLink.h"
+#include "runtime/SmallProduct.h"
 
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
@@ -509,9 +510,14 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                         fields = landed;
                         auto out = after[t.group].middleCols(block.column, block.count);
                         out = y0[t.group].middleCols(block.column, block.count).bottomRows(fs);
-                        out.noalias() += g.ops->channels[block.op].exchange * fields;
-                        if (carries)
-                            out.noalias() += g.ops->carry * arrived.middleCols(block.scratch, block.count);
+                        const Mat& exchangeOp = g.ops->channels[block.op].exchange;
+                        if (!small_product::addProduct(exchangeOp, fields, out))
+                            out.noalias() += exchangeOp * fields;
+                        if (carries) {
+                            const auto carried = arrived.middleCols(block.scratch, block.count);
+                            if (!small_product::addProduct(g.ops->carry, carried, out))
+                                out.noalias() += g.ops->carry * carried;
+                        }
                     }
                     change2[ti] = moved2;
                     norm2[ti] = arrived2;
