@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace mrt {
 namespace {
 
@@ -15,9 +17,10 @@ TEST(SmallProduct, MatchesEigenForEveryOperatorHeightAndColumnCount) {
     for (int rows : {16, 32, 48, 64})
         for (int cols : {0, 1, 2, 3, 4, 5, 7, 9, 48}) {
             const Eigen::MatrixXf a = Eigen::MatrixXf::Random(rows, rows);
-            // The fields are the bottom rows of a taller state: outer stride > rows.
-            const Eigen::MatrixXf state = Eigen::MatrixXf::Random(rows + 22, cols);
-            const auto b = state.bottomRows(rows);
+            // The fields are the bottom rows of a taller state: outer stride > rows. (One
+            // column at least: a block of an empty matrix offsets a null pointer.)
+            const Eigen::MatrixXf state = Eigen::MatrixXf::Random(rows + 22, std::max(cols, 1));
+            const auto b = state.bottomRows(rows).leftCols(cols);
             Eigen::MatrixXf out = Eigen::MatrixXf::Random(rows, cols);
             const Eigen::MatrixXf expected = out + a * b;
             ASSERT_TRUE(small_product::addProduct(a, b, out));
