@@ -776,8 +776,9 @@ void EditorApp::frame() {
         pollRelight(false); // an edit this frame is relit from now on
     const render::RenderScene s = scene();
     const auto renderStart = Clock::now();
-    // Not waited for: the next frame's input and ImGui run while the device draws this one
-    // (drawFrame waits for it before touching its buffers).
+    // Not waited for here: on a GPU the next frame's input and ImGui run while the device
+    // draws this one (drawFrame waits for it before touching its buffers). With lavapipe the
+    // present itself waits for the rendering, then copies the image to the X server.
     m_target->drawFrame(*m_renderer, s, [this](VkCommandBuffer cmd) {
         m_backgrounds.render(ImGui::GetDrawData(), cmd);
     });
@@ -947,9 +948,8 @@ int EditorApp::runBenchmark() {
         std::fprintf(stderr, "mrt-editor: --bench-frames needs a level with a light\n");
         return 2;
     }
-    // Each benchmark frame is the editor's own frame(), so it measures what a user sees: the
-    // device draws frame n while the CPU builds frame n + 1's UI, and frame n + 1's
-    // preparation waits for it. The time of a frame is start to start.
+    // Each benchmark frame is the editor's own frame(), so it measures what a user sees,
+    // input, UI, preparation, drawing and presenting; the time of a frame is start to start.
     Relighter relighter;
     m_relightInFrame = m_options.benchSync;
     const Vec3 start = level().lights[0].position;
