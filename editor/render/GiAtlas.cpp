@@ -163,12 +163,6 @@ void GiAtlas::update(const LitLevel& lit) {
     }
 }
 
-std::vector<std::uint16_t> GiAtlas::texels(const LevelGeometry& geometry) const {
-    std::vector<std::uint16_t> out(std::size_t(geometry.atlasWidth()) * geometry.atlasHeight() * 4);
-    writeTexels(geometry, out.data());
-    return out;
-}
-
 void GiAtlas::writeTexels(const LevelGeometry& geometry, std::uint16_t* out) const {
     const int w = geometry.atlasWidth(), h = geometry.atlasHeight();
     std::memset(out, 0, std::size_t(w) * h * 4 * sizeof(std::uint16_t));

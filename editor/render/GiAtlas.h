@@ -28,10 +28,9 @@ public:
     int resolution() const { return m_resolution; }
     /// Largest |indirect - reference| over all vertices, W/m^2 (0 without a reference).
     double maxError() const { return m_maxError; }
-    /// RGBA half-float texels of the atlas for `geometry`: rgb indirect irradiance (W/m^2),
-    /// a |indirect - reference| (mean over RGB). Faces with no tile are zero.
-    std::vector<std::uint16_t> texels(const LevelGeometry& geometry) const;
-    /// The same into `out` (atlasWidth x atlasHeight x 4 halves, e.g. a mapped staging buffer).
+    /// RGBA half-float texels of the atlas for `geometry` into `out` (atlasWidth x atlasHeight
+    /// x 4 halves, e.g. a mapped staging buffer): rgb indirect irradiance (W/m^2), a
+    /// |indirect - reference| (mean over RGB). Faces with no tile are zero.
     void writeTexels(const LevelGeometry& geometry, std::uint16_t* out) const;
 
 private:

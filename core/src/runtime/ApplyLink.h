@@ -5,39 +5,20 @@
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/util/Check.h"
 
-#include <cstring>
+#include "runtime/Lanes16.h"
 
 namespace mrt {
 
-namespace link_kernel {
-
-/// Sixteen floats, one AVX-512 register (two AVX2 ones elsewhere): a field of the default
-/// size. GCC's vector extension, so that the kernel builds for any target.
-typedef float Lanes16 __attribute__((vector_size(64)));
-
-inline Lanes16 load(const float* p) {
-    Lanes16 v;
-    std::memcpy(&v, p, sizeof v); // an unaligned load
-    return v;
-}
-
-inline void addTo(float* p, Lanes16 v) {
-    const Lanes16 sum = load(p) + v;
-    std::memcpy(p, &sum, sizeof sum);
-}
-
-} // namespace link_kernel
-
 [[gnu::always_inline]] inline void MrtSolver::applyLink(const Link& l, int channels,
-                                                      const float* const* from, float* const* to,
-                                                      float* const* also) const {
+                                                        const float* const* from, float* const* to,
+                                                        float* const* also) const {
     const int f = m_fieldSize;
     if (f == 16) { // the default field size
-        using link_kernel::Lanes16;
+        using lanes::Lanes16;
         Lanes16 field[3];
         if (l.through < 0) {
             for (int c = 0; c < channels; ++c)
-                field[c] = link_kernel::load(from[c]);
+                field[c] = lanes::load(from[c]);
         } else {
             // T x for every channel at once: each column of T is loaded once and meets all
             // channels, and four partial sums per channel keep the FMA chains short.
@@ -45,7 +26,7 @@ inline void addTo(float* p, Lanes16 v) {
             Lanes16 sum[3][4] = {};
             for (int j = 0; j < 16; j += 4)
                 for (int q = 0; q < 4; ++q) {
-                    const Lanes16 column = link_kernel::load(t + 16 * (j + q));
+                    const Lanes16 column = lanes::load(t + 16 * (j + q));
                     for (int c = 0; c < channels; ++c)
                         sum[c][q] += column * from[c][j + q];
                 }
@@ -53,9 +34,9 @@ inline void addTo(float* p, Lanes16 v) {
                 field[c] = (sum[c][0] + sum[c][1]) + (sum[c][2] + sum[c][3]);
         }
         for (int c = 0; c < channels; ++c) {
-            link_kernel::addTo(to[c], field[c]);
+            lanes::addTo(to[c], field[c]);
             if (also)
-                link_kernel::addTo(also[c], field[c]);
+                lanes::addTo(also[c], field[c]);
         }
         return;
     }

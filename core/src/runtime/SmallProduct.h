@@ -7,20 +7,13 @@
 
 #include <Eigen/Core>
 
-#include <cstring>
+#include "runtime/Lanes16.h"
 
 namespace mrt::small_product {
 
-/// Sixteen floats: one AVX-512 register, two AVX2 ones (GCC's vector extension).
-typedef float Lanes16 __attribute__((vector_size(64)));
-
-inline Lanes16 load(const float* p) {
-    Lanes16 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-
-inline void store(float* p, Lanes16 v) { std::memcpy(p, &v, sizeof v); }
+using lanes::Lanes16;
+using lanes::load;
+using lanes::store;
 
 /// C columns of out (16 R rows) += A B.
 template <int R, int C>
@@ -61,8 +54,7 @@ void product(const float* a, int inner, const float* b, Eigen::Index ldb, float*
 template <typename B, typename Out>
 bool addProduct(const Eigen::MatrixXf& a, const B& b, Out&& out) {
     const Eigen::Index rows = a.rows();
-    if (rows % 16 != 0 || rows < 16 || rows > 64 || b.innerStride() != 1 ||
-        out.innerStride() != 1)
+    if (rows % 16 != 0 || rows < 16 || rows > 64 || b.innerStride() != 1 || out.innerStride() != 1)
         return false;
     const int inner = static_cast<int>(a.cols());
     const float* pa = a.data();
