@@ -13,6 +13,7 @@
 #include <limits>
 #include <cstdlib>
 #include <map>
+#include <numeric>
 #include <tuple>
 
 namespace mrt {
@@ -51,11 +52,19 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
     const int f = m_fieldSize = io.basisSize();
 
     // Compose each variant's operators per channel in double, then store them in float.
+    // Each group lists its cells row by row (z, then x), so that a run of a group's cells is
+    // one stretch of the level: the threads' parts (below) are stretches, not scattered cells.
     m_groups.resize(variants.size());
-    for (std::size_t c = 0; c < level.cells.size(); ++c) {
+    std::vector<int> rowOrder(level.cells.size());
+    std::iota(rowOrder.begin(), rowOrder.end(), 0);
+    std::stable_sort(rowOrder.begin(), rowOrder.end(), [&](int a, int b) {
+        const Cell &ca = level.cells[a], &cb = level.cells[b];
+        return std::tie(ca.z, ca.x) < std::tie(cb.z, cb.x);
+    });
+    for (int c : rowOrder) {
         Group& g = m_groups[m_cellSlot[c].first];
         m_cellSlot[c].second = static_cast<int>(g.cells.size());
-        g.cells.push_back(static_cast<int>(c));
+        g.cells.push_back(c);
     }
     m_usedK = variants.empty() ? settings.k : std::numeric_limits<int>::max();
     for (std::size_t gi = 0; gi < variants.size(); ++gi) {
@@ -149,16 +158,6 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             linkCache->byVariant[operatorsKey] = {group.module, m_interfaces, group.ops};
             ++linkCache->variantsComposed;
         }
-    }
-
-    // Parallel work: slices of about 48 cells of a group, every channel (each product spans
-    // 48 columns: big enough to be efficient, small enough to share two cores; the operator
-    // is packed once per product, and narrower products repack it more often).
-    constexpr int kSlice = 48;
-    for (int gi = 0; gi < static_cast<int>(m_groups.size()); ++gi) {
-        const int m = static_cast<int>(m_groups[gi].cells.size());
-        for (int b = 0; b < m; b += kSlice)
-            m_cellTasks.push_back({gi, b, std::min(kSlice, m - b)});
     }
 
     // Links: light leaving a cell through an open side reaches the neighbour if the facing
@@ -261,6 +260,72 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         for (std::size_t i = 1; i < m_linksInto.size(); ++i)
             m_linksInto[i] += m_linksInto[i - 1];
     }
+    planTasks(rowOrder);
+}
+
+void MrtSolver::planTasks(const std::vector<int>& rowOrder) {
+    // The work of a cell in one bounce iteration, in multiply-adds per channel: its exchange
+    // product and carry, and the links that end there (a through link is an f x f product).
+    const int f = m_fieldSize;
+    auto cost = [&](int cell) {
+        const auto [gi, j] = m_cellSlot[static_cast<std::size_t>(cell)];
+        const Group& g = m_groups[gi];
+        const double fs = f * g.openCount;
+        double c = fs * fs + static_cast<double>(g.ops->carry.size()) + g.k * fs;
+        const std::size_t into = static_cast<std::size_t>(m_groupBase[gi] + j);
+        for (std::size_t li = m_linksInto[into]; li < m_linksInto[into + 1]; ++li)
+            c += m_links[li].through >= 0 ? f * f : f;
+        return c;
+    };
+    // Parts: one stretch of rows per worker thread, of equal work. The threaded stages hand
+    // each worker its own part first (parallelForParts), so the bounce loop reads fields that
+    // its own core sent, and only the links across a part's border cross between the cores'
+    // caches. Levels too small to thread are one part.
+    const int parts = m_cellSlot.size() >= kThreadStagesFrom ? std::max(1, workerThreadCount()) : 1;
+    std::vector<int> partOf(m_cellSlot.size(), 0);
+    double total = 0;
+    for (int c : rowOrder)
+        total += cost(c);
+    double before = 0;
+    for (int c : rowOrder) {
+        const double w = cost(c);
+        // A cell belongs to the part its middle falls in.
+        partOf[static_cast<std::size_t>(c)] =
+            std::min(parts - 1, static_cast<int>((before + 0.5 * w) / total * parts));
+        before += w;
+    }
+    // Slices of at most 48 cells of one group within one part, every channel: 48 columns
+    // keep a product efficient; a part's run of a group is cut into equal slices. Within a
+    // part the costliest slices go first, so what is left to share at the end is small.
+    constexpr int kSlice = 48;
+    m_partBegin.assign(1, 0);
+    for (int p = 0; p < parts; ++p) {
+        std::vector<std::pair<double, CellTask>> slices;
+        for (int gi = 0; gi < static_cast<int>(m_groups.size()); ++gi) {
+            const std::vector<int>& cells = m_groups[gi].cells;
+            const int m = static_cast<int>(cells.size());
+            // The group's cells are in row order, so part p's are one run of them.
+            int b = 0;
+            while (b < m && partOf[static_cast<std::size_t>(cells[b])] < p)
+                ++b;
+            int e = b;
+            while (e < m && partOf[static_cast<std::size_t>(cells[e])] == p)
+                ++e;
+            const int n = e - b, pieces = (n + kSlice - 1) / kSlice;
+            for (int i = 0; i < pieces; ++i) {
+                const int first = b + n * i / pieces, last = b + n * (i + 1) / pieces;
+                double c = 0;
+                for (int j = first; j < last; ++j)
+                    c += cost(cells[j]);
+                slices.push_back({c, CellTask{gi, first, last - first}});
+            }
+        }
+        std::stable_sort(slices.begin(), slices.end(),
+                         [](const auto& a, const auto& b) { return a.first > b.first; });
+        for (const auto& s : slices)
+            m_cellTasks.push_back(s.second);
+        m_partBegin.push_back(m_cellTasks.size());
+    }
 }
 
 std::vector<MrtSolver::WorldLink> MrtSolver::walkLinks(const LevelGrid& grid, int a, int depth) {
@@ -359,20 +424,20 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // default (12) the loop then runs on data the other core wrote and loses what they gain.
     // The bounce loop synchronises once per iteration, about 6 us here, which costs more
     // than it saves below 64 cells (cedec_scale: 0.10 ms serial, 0.16 threaded).
-    const bool threadStages = m_cellSlot.size() >= 16;
-    const bool threadLoop = m_cellSlot.size() >= 64;
-    auto forRange = [](bool threaded, std::size_t count,
-                       const std::function<void(std::size_t, std::size_t)>& body) {
-        if (threaded)
-            parallelFor(count, 1, body);
-        else
-            body(0, count);
+    const bool threadStages = m_cellSlot.size() >= kThreadStagesFrom;
+    const bool threadLoop = m_cellSlot.size() >= kThreadLoopFrom;
+    // Every stage hands out the same tasks in the same parts (planTasks), so a core works on
+    // the cells whose state it wrote in the stage before.
+    auto forTasks = [&](bool threaded, const std::function<void(std::size_t)>& body) {
+        if (threaded) {
+            parallelForParts(m_partBegin, body);
+        } else {
+            for (std::size_t t = 0; t < m_cellTasks.size(); ++t)
+                body(t);
+        }
     };
     auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
-        forRange(threadStages, m_cellTasks.size(), [&](std::size_t b, std::size_t e) {
-            for (std::size_t t = b; t < e; ++t)
-                body(m_cellTasks[t]);
-        });
+        forTasks(threadStages, [&](std::size_t t) { body(m_cellTasks[t]); });
     };
 
     // Per group: y0 = [w0; s0] (the projected direct light, and what the cell sends before
@@ -467,12 +532,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     if (exchange) {
         const std::size_t tasks = m_cellTasks.size();
         std::vector<double> change2(tasks), norm2(tasks);
-        for (int it = 1; it <= m_settings.maxIterations; ++it) {
-            result.iterations = it;
-            const std::vector<Mat>& before = sent[now];
-            std::vector<Mat>& after = sent[1 - now];
-            forRange(threadLoop, tasks, [&](std::size_t b, std::size_t e) {
-                for (std::size_t ti = b; ti < e; ++ti) {
+        // Iteration `round` (from 0) reads sent[round % 2] and writes the other buffer.
+        auto iterate = [&](int round, std::size_t ti) {
+            const std::vector<Mat>& before = sent[round % 2];
+            std::vector<Mat>& after = sent[1 - round % 2];
+                {
                     const CellTask& t = m_cellTasks[ti];
                     const Group& g = m_groups[t.group];
                     const int fs = f * g.openCount;
@@ -522,20 +586,37 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     change2[ti] = moved2;
                     norm2[ti] = arrived2;
                 }
-            });
-            // The coefficients w wait for the end: nothing in the loop reads them. The last
-            // send is wasted once, after the last iteration (but kept for update()).
-            now = 1 - now;
+        };
+        // After each iteration, once: has the light that arrives settled? The sums run in
+        // task order, whichever thread runs this, so the answer does not depend on timing.
+        auto another = [&](int round) {
             double change = 0, norm = 0;
             for (std::size_t t = 0; t < tasks; ++t) {
                 change += change2[t];
                 norm += norm2[t];
             }
             if (change <= m_settings.tolerance * m_settings.tolerance * norm)
-                break;
-            if (it == m_settings.maxIterations)
+                return false;
+            if (round + 1 == m_settings.maxIterations)
                 result.converged = false;
+            return true;
+        };
+        // The coefficients w wait for the end: nothing in the loop reads them. The last send
+        // is wasted once, after the last iteration (but kept for update()). The threads stay
+        // in one parallel loop for all iterations (parallelRounds): starting one per
+        // iteration cost about 3 us each on this VM, 8 % of maze16's loop.
+        int rounds = 0;
+        if (threadLoop) {
+            rounds = parallelRounds(m_partBegin, m_settings.maxIterations, iterate, another);
+        } else {
+            for (bool more = true; more && rounds < m_settings.maxIterations; ++rounds) {
+                for (std::size_t t = 0; t < tasks; ++t)
+                    iterate(rounds, t);
+                more = another(rounds);
+            }
         }
+        result.iterations = rounds;
+        now = rounds % 2;
     }
     result.timings.propagate = msSince(start);
 

@@ -1,5 +1,7 @@
 #include "mrt/util/ParallelFor.h"
 
+#include "mrt/util/Check.h"
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -15,6 +17,8 @@ std::atomic<int> g_threadCount{0};
 /// Set on pool threads: a parallel loop started inside one runs serially (no deadlock, no
 /// oversubscription).
 thread_local bool t_inPool = false;
+/// 0 on the thread that starts a parallel loop, i + 1 on the pool's i-th helper.
+thread_local int t_worker = 0;
 
 /// Worker threads kept for the life of the process, so that a parallel loop over a few
 /// hundred microseconds of work does not pay for creating threads each time.
@@ -74,6 +78,7 @@ private:
 
     void loop(int index) {
         t_inPool = true;
+        t_worker = index + 1;
         std::uint64_t seen = 0;
         for (;;) {
             const std::function<void()>* job;
@@ -142,6 +147,140 @@ void parallelFor(std::size_t count, std::size_t grain,
                 return;
             std::size_t begin = c * grain;
             body(begin, std::min(count, begin + grain));
+        }
+    };
+    ThreadPool::instance().run(threads - 1, worker);
+}
+
+namespace {
+
+/// A part's next unclaimed task, tagged with the round it belongs to: round << 32 | task.
+struct alignas(64) Claim {
+    std::atomic<std::uint64_t> value{0};
+};
+
+/// Claim the next task of `round` below `end`; false once they are all claimed, or when the
+/// counter has moved on to a later round (a worker that fell behind never takes its tasks).
+bool claimTask(Claim& claim, std::uint64_t round, std::size_t end, std::size_t& task) {
+    std::uint64_t v = claim.value.load(std::memory_order_relaxed);
+    for (;;) {
+        if ((v >> 32) != round || (v & 0xffffffffu) >= end)
+            return false;
+        if (claim.value.compare_exchange_weak(v, v + 1, std::memory_order_relaxed)) {
+            task = static_cast<std::size_t>(v & 0xffffffffu);
+            return true;
+        }
+    }
+}
+
+/// Spin until `done()`, pausing; then yield the core, in case the thread waited for is not
+/// running (a busy machine) and needs it.
+template <class Done> void spinUntil(Done done) {
+    for (int spin = 0; !done(); ++spin) {
+        if (spin < 4000)
+            __builtin_ia32_pause();
+        else
+            std::this_thread::yield();
+    }
+}
+
+} // namespace
+
+int parallelRounds(const std::vector<std::size_t>& partBegin, int maxRounds,
+                   const std::function<void(int round, std::size_t task)>& body,
+                   const std::function<bool(int round)>& next) {
+    MRT_CHECK(!partBegin.empty() && partBegin.front() == 0, "parts must start at task 0");
+    const std::size_t parts = partBegin.size() - 1;
+    const std::size_t count = partBegin.back();
+    MRT_CHECK(count < (std::size_t{1} << 32), "%zu tasks", count);
+    const int threads = static_cast<int>(std::min<std::size_t>(workerThreadCount(), count));
+    if (threads <= 1 || t_inPool) {
+        for (int r = 0; r < maxRounds; ++r) {
+            for (std::size_t i = 0; i < count; ++i)
+                body(r, i);
+            if (!next(r) || r + 1 >= maxRounds)
+                return r + 1;
+        }
+        return 0;
+    }
+    // Two sets of claim counters, for even and odd rounds: the worker that ends round r
+    // sets up round r + 1's (the set round r - 1 used) before it opens that round.
+    std::vector<Claim> claims(2 * parts);
+    auto arm = [&](int round) {
+        for (std::size_t p = 0; p < parts; ++p)
+            claims[(round % 2) * parts + p].value.store(
+                static_cast<std::uint64_t>(round) << 32 | partBegin[p], std::memory_order_relaxed);
+    };
+    arm(0);
+    alignas(64) std::atomic<int> open{0};          // the round the workers are in
+    alignas(64) std::atomic<bool> finished{false};  // no round follows `open - 1`
+    alignas(64) std::atomic<std::uint64_t> completed{0}; // tasks done, over all rounds
+    const std::function<void()> worker = [&] {
+        const std::size_t own = static_cast<std::size_t>(t_worker) % parts;
+        for (;;) {
+            const int round = open.load(std::memory_order_acquire);
+            if (finished.load(std::memory_order_acquire))
+                return;
+            std::uint64_t mine = 0;
+            for (std::size_t step = 0; step < parts; ++step) {
+                const std::size_t p = (own + step) % parts;
+                std::size_t task;
+                while (claimTask(claims[(round % 2) * parts + p], static_cast<std::uint64_t>(round),
+                                 partBegin[p + 1], task)) {
+                    body(round, task);
+                    ++mine;
+                }
+            }
+            // Adding what this worker did publishes it (acq_rel); the worker that brings the
+            // count to the end of the round has seen every task's writes, and decides.
+            const std::uint64_t end = static_cast<std::uint64_t>(round + 1) * count;
+            if (mine > 0 && completed.fetch_add(mine, std::memory_order_acq_rel) + mine == end) {
+                const bool more = next(round) && round + 1 < maxRounds;
+                if (more)
+                    arm(round + 1);
+                else
+                    finished.store(true, std::memory_order_relaxed);
+                open.store(round + 1, std::memory_order_release);
+            } else {
+                spinUntil([&] { return open.load(std::memory_order_acquire) != round; });
+            }
+        }
+    };
+    ThreadPool::instance().run(threads - 1, worker);
+    return open.load(std::memory_order_relaxed);
+}
+
+void parallelForParts(const std::vector<std::size_t>& partBegin,
+                      const std::function<void(std::size_t task)>& body) {
+    MRT_CHECK(!partBegin.empty() && partBegin.front() == 0, "parts must start at task 0");
+    const std::size_t parts = partBegin.size() - 1;
+    const std::size_t count = partBegin.back();
+    if (count == 0)
+        return;
+    const int threads = static_cast<int>(std::min<std::size_t>(workerThreadCount(), count));
+    if (threads <= 1 || parts <= 1 || t_inPool) {
+        for (std::size_t i = 0; i < count; ++i)
+            body(i);
+        return;
+    }
+    // One claim counter per part, each on its own cache line: the workers claim from their
+    // own part without contending, and only a worker that is done reads another's.
+    struct alignas(64) Counter {
+        std::atomic<std::size_t> next;
+    };
+    std::vector<Counter> next(parts);
+    for (std::size_t p = 0; p < parts; ++p)
+        next[p].next.store(partBegin[p], std::memory_order_relaxed);
+    const std::function<void()> worker = [&] {
+        const std::size_t own = static_cast<std::size_t>(t_worker) % parts;
+        for (std::size_t step = 0; step < parts; ++step) {
+            const std::size_t p = (own + step) % parts;
+            for (;;) {
+                const std::size_t i = next[p].next.fetch_add(1, std::memory_order_relaxed);
+                if (i >= partBegin[p + 1])
+                    break;
+                body(i);
+            }
         }
     };
     ThreadPool::instance().run(threads - 1, worker);
