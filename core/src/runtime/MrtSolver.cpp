@@ -20,6 +20,9 @@ namespace mrt {
 
 namespace {
 
+/// How far ahead the bounce loop prefetches the fields a link reads.
+constexpr std::size_t kPrefetchLinks = 4;
+
 double msSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
         .count();
@@ -546,10 +549,24 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     Mat in = Mat::Zero(fs, channels * t.count), arrived;
                     if (carries)
                         arrived.setZero(fs, channels * t.count);
+                    // The links into the slice's cells are one run of m_links.
+                    const std::size_t linksEnd = m_linksInto[static_cast<std::size_t>(
+                        m_groupBase[t.group] + t.begin + t.count)];
                     for (int i = 0; i < t.count; ++i) {
                         const auto into = static_cast<std::size_t>(m_groupBase[t.group] + t.begin + i);
                         for (std::size_t li = m_linksInto[into]; li < m_linksInto[into + 1]; ++li) {
                             const Link& l = m_links[li];
+                            // What a link reads was sent by another cell, in L2 rather than L1:
+                            // ask for a link's fields a few links ahead, so the loads overlap.
+                            if (li + kPrefetchLinks < linksEnd) {
+                                const Link& ahead = m_links[li + kPrefetchLinks];
+                                const Mat& sender = before[ahead.fromGroup];
+                                const Eigen::Index columns =
+                                    static_cast<Eigen::Index>(m_groups[ahead.fromGroup].cells.size());
+                                for (int c = 0; c < channels; ++c)
+                                    __builtin_prefetch(sender.col(c * columns + ahead.fromCell).data() +
+                                                       ahead.fromSlot * f);
+                            }
                             const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
                             const bool carried = l.last && carries;
                             const float* from[3];
