@@ -283,8 +283,10 @@ void MrtSolver::planTasks(const std::vector<int>& rowOrder) {
     // Parts: one stretch of rows per worker thread, of equal work. The threaded stages hand
     // each worker its own part first (parallelForParts), so the bounce loop reads fields that
     // its own core sent, and only the links across a part's border cross between the cores'
-    // caches. Levels too small to thread are one part.
-    const int parts = m_cellSlot.size() >= kThreadStagesFrom ? std::max(1, workerThreadCount()) : 1;
+    // caches. A level whose bounce loop runs on one thread (below kThreadLoopFrom cells) is one
+    // part: there its stages gain nothing from parts, and lose by them (cedec_scale's 36 cells
+    // in 2 parts: narrower slices, relight 0.20 -> 0.26 ms).
+    const int parts = m_cellSlot.size() >= kThreadLoopFrom ? std::max(1, workerThreadCount()) : 1;
     std::vector<int> partOf(m_cellSlot.size(), 0);
     double total = 0;
     for (int c : rowOrder)
@@ -500,8 +502,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         };
         if (count == t.count) { // every cell lit: ed has the layout of the blocks
             for (const Block& b : blocks(t, channels)) {
-                y0[t.group].middleCols(b.column, b.count).noalias() =
-                    g.ops->channels[b.op].project.topRows(rows) * ed.middleCols(b.scratch, b.count);
+                small_product::setProduct(g.ops->channels[b.op].project.topRows(rows),
+                                          ed.middleCols(b.scratch, b.count),
+                                          y0[t.group].middleCols(b.column, b.count));
                 finish(b.column, b.count);
             }
             return;
@@ -512,9 +515,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             auto y = y0[t.group].middleCols(column, t.count);
             y.setZero();
             if (count > 0) {
-                const Mat projection = g.ops->channels[g.channelOps == 1 ? 0 : c]
-                                           .project.topRows(rows) *
-                                       ed.middleCols(c * t.count, count);
+                Mat projection(rows, count);
+                small_product::setProduct(
+                    g.ops->channels[g.channelOps == 1 ? 0 : c].project.topRows(rows),
+                    ed.middleCols(c * t.count, count), projection);
                 for (int l = 0; l < count; ++l)
                     y.col(lit[l]) = projection.col(l);
             }
@@ -592,12 +596,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                         auto out = after[t.group].middleCols(block.column, block.count);
                         out = y0[t.group].middleCols(block.column, block.count).bottomRows(fs);
                         const Mat& exchangeOp = g.ops->channels[block.op].exchange;
-                        if (!small_product::addProduct(exchangeOp, fields, out))
-                            out.noalias() += exchangeOp * fields;
+                        small_product::addProduct(exchangeOp, fields, out);
                         if (carries) {
                             const auto carried = arrived.middleCols(block.scratch, block.count);
-                            if (!small_product::addProduct(g.ops->carry, carried, out))
-                                out.noalias() += g.ops->carry * carried;
+                            small_product::addProduct(g.ops->carry, carried, out);
                         }
                     }
                     change2[ti] = moved2;
@@ -651,10 +653,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 // w = w0 + J c, from the fields the loop ended with.
                 const auto fields = xs.bottomRows(f * g.openCount);
                 xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
-                xs.topRows(g.k).noalias() += ch.receive * fields;
-                out.noalias() = ch.reconstruct * xs;
+                small_product::addProduct(ch.receive, fields, xs.topRows(g.k));
+                small_product::setProduct(ch.reconstruct, xs, out);
             } else {
-                out.noalias() = ch.reconstruct.leftCols(g.k) * xs;
+                small_product::setProduct(ch.reconstruct.leftCols(g.k), xs, out);
             }
         }
         for (int i = 0; i < t.count; ++i) {

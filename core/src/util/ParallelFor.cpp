@@ -258,7 +258,7 @@ void parallelForParts(const std::vector<std::size_t>& partBegin,
     if (count == 0)
         return;
     const int threads = static_cast<int>(std::min<std::size_t>(workerThreadCount(), count));
-    if (threads <= 1 || parts <= 1 || t_inPool) {
+    if (threads <= 1 || t_inPool) {
         for (std::size_t i = 0; i < count; ++i)
             body(i);
         return;
