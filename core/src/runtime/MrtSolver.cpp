@@ -22,6 +22,8 @@ namespace {
 
 /// How far ahead the bounce loop prefetches the fields a link reads.
 constexpr std::size_t kPrefetchLinks = 4;
+/// The bounce loop's runs of cells within a slice (see relight()).
+constexpr int kLoopRun = 8;
 
 double msSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -196,6 +198,9 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         link.toCell = tj;
         link.fromSlot = m_groups[fg].slot[localSide(fromWorld, level.cells[from].rotation)];
         link.toSlot = m_groups[tg].slot[localSide(toWorld, level.cells[to].rotation)];
+        const int sentRows = f * m_groups[fg].openCount;
+        link.fromOffset = fj * sentRows + link.fromSlot * f;
+        link.fromChannelStride = static_cast<int>(m_groups[fg].cells.size()) * sentRows;
         MRT_CHECK(link.fromSlot >= 0 && link.toSlot >= 0, "link through a wall (%d -> %d)", from,
                   to);
         return link;
@@ -540,71 +545,85 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         const std::size_t tasks = m_cellTasks.size();
         std::vector<double> change2(tasks), norm2(tasks);
         // Iteration `round` (from 0) reads sent[round % 2] and writes the other buffer.
-        auto iterate = [&](int round, std::size_t ti) {
+        auto iterateWith = [&]<int Channels>(int round, std::size_t ti) {
             const std::vector<Mat>& before = sent[round % 2];
             std::vector<Mat>& after = sent[1 - round % 2];
-                {
-                    const CellTask& t = m_cellTasks[ti];
-                    const Group& g = m_groups[t.group];
-                    const int fs = f * g.openCount;
-                    const bool carries = g.ops->carry.size() > 0;
-                    // Column c * count + i: cell begin + i, channel c. `arrived`: what the
-                    // links that end here brought, carried on through the cell.
-                    Mat in = Mat::Zero(fs, channels * t.count), arrived;
-                    if (carries)
-                        arrived.setZero(fs, channels * t.count);
-                    // The links into the slice's cells are one run of m_links.
-                    const std::size_t linksEnd = m_linksInto[static_cast<std::size_t>(
-                        m_groupBase[t.group] + t.begin + t.count)];
-                    for (int i = 0; i < t.count; ++i) {
-                        const auto into = static_cast<std::size_t>(m_groupBase[t.group] + t.begin + i);
-                        for (std::size_t li = m_linksInto[into]; li < m_linksInto[into + 1]; ++li) {
-                            const Link& l = m_links[li];
-                            // What a link reads was sent by another cell, in L2 rather than L1:
-                            // ask for a link's fields a few links ahead, so the loads overlap.
-                            if (li + kPrefetchLinks < linksEnd) {
-                                const Link& ahead = m_links[li + kPrefetchLinks];
-                                const Mat& sender = before[ahead.fromGroup];
-                                const Eigen::Index columns =
-                                    static_cast<Eigen::Index>(m_groups[ahead.fromGroup].cells.size());
-                                for (int c = 0; c < channels; ++c)
-                                    __builtin_prefetch(sender.col(c * columns + ahead.fromCell).data() +
-                                                       ahead.fromSlot * f);
-                            }
-                            const int mf = static_cast<int>(m_groups[l.fromGroup].cells.size());
-                            const bool carried = l.last && carries;
-                            const float* from[3];
-                            float *to[3], *also[3];
-                            for (int c = 0; c < channels; ++c) {
-                                from[c] = before[l.fromGroup].col(c * mf + l.fromCell).data() +
-                                          l.fromSlot * f;
-                                to[c] = in.col(c * t.count + i).data() + l.toSlot * f;
-                                also[c] = carried ? arrived.col(c * t.count + i).data() + l.toSlot * f
-                                                  : nullptr;
-                            }
-                            applyLink(l, channels, from, to, carried ? also : nullptr);
+            const CellTask& t = m_cellTasks[ti];
+            const Group& g = m_groups[t.group];
+            const int fs = f * g.openCount;
+            const int m = static_cast<int>(g.cells.size());
+            const bool carries = g.ops->carry.size() > 0;
+            // The links into the slice's cells are one run of m_links.
+            const std::size_t linksEnd = m_linksInto[static_cast<std::size_t>(
+                m_groupBase[t.group] + t.begin + t.count)];
+            // A slice runs in runs of kLoopRun cells, from the links in to the sends out, so
+            // that what a run touches (what arrives, its fields, y0, its sends: 12 KB for a
+            // corridor) stays in L1 between the steps. Scratch, per thread: column c * n + i
+            // is cell i of the run, channel c; `arrived` is what the links that end here
+            // brought, carried on through the cell.
+            thread_local std::vector<float> inBuffer, arrivedBuffer;
+            const std::size_t scratch = static_cast<std::size_t>(fs) * Channels * kLoopRun;
+            if (inBuffer.size() < scratch) {
+                inBuffer.resize(scratch);
+                arrivedBuffer.resize(scratch);
+            }
+            double moved2 = 0, arrived2 = 0;
+            for (int first = 0; first < t.count; first += kLoopRun) {
+                const int n = std::min(kLoopRun, t.count - first);
+                Eigen::Map<Mat> in(inBuffer.data(), fs, Channels * n);
+                Eigen::Map<Mat> arrived(arrivedBuffer.data(), fs, carries ? Channels * n : 0);
+                in.setZero();
+                arrived.setZero();
+                for (int i = 0; i < n; ++i) {
+                    const auto into =
+                        static_cast<std::size_t>(m_groupBase[t.group] + t.begin + first + i);
+                    for (std::size_t li = m_linksInto[into]; li < m_linksInto[into + 1]; ++li) {
+                        const Link& l = m_links[li];
+                        // What a link reads was sent by another cell, in L2 rather than L1:
+                        // ask for a link's fields a few links ahead, so the loads overlap.
+                        if (li + kPrefetchLinks < linksEnd) {
+                            const Link& ahead = m_links[li + kPrefetchLinks];
+                            const float* field = before[ahead.fromGroup].data() + ahead.fromOffset;
+                            for (int c = 0; c < Channels; ++c)
+                                __builtin_prefetch(field + c * ahead.fromChannelStride);
                         }
-                    }
-                    // What lands in a module is new direct light for it: what it sends next.
-                    double moved2 = 0, arrived2 = 0;
-                    for (const Block& block : blocks(t, channels)) {
-                        auto fields = x[t.group].middleCols(block.column, block.count).bottomRows(fs);
-                        const auto landed = in.middleCols(block.scratch, block.count);
-                        moved2 += (landed - fields).squaredNorm();
-                        arrived2 += landed.squaredNorm();
-                        fields = landed;
-                        auto out = after[t.group].middleCols(block.column, block.count);
-                        out = y0[t.group].middleCols(block.column, block.count).bottomRows(fs);
-                        const Mat& exchangeOp = g.ops->channels[block.op].exchange;
-                        small_product::addProduct(exchangeOp, fields, out);
-                        if (carries) {
-                            const auto carried = arrived.middleCols(block.scratch, block.count);
-                            small_product::addProduct(g.ops->carry, carried, out);
+                        const bool carried = l.last && carries;
+                        const float* from[3];
+                        float *to[3], *also[3];
+                        const float* field = before[l.fromGroup].data() + l.fromOffset;
+                        for (int c = 0; c < Channels; ++c) {
+                            from[c] = field + c * l.fromChannelStride;
+                            to[c] = in.col(c * n + i).data() + l.toSlot * f;
+                            also[c] = carried ? arrived.col(c * n + i).data() + l.toSlot * f
+                                              : nullptr;
                         }
+                        applyLink<Channels>(l, from, to, carried ? also : nullptr);
                     }
-                    change2[ti] = moved2;
-                    norm2[ti] = arrived2;
                 }
+                // What lands in a module is new direct light for it: what it sends next.
+                for (int c = 0; c < Channels; ++c) {
+                    const int column = c * m + t.begin + first;
+                    auto fields = x[t.group].middleCols(column, n).bottomRows(fs);
+                    const auto landed = in.middleCols(c * n, n);
+                    moved2 += (landed - fields).squaredNorm();
+                    arrived2 += landed.squaredNorm();
+                    fields = landed;
+                    auto out = after[t.group].middleCols(column, n);
+                    out = y0[t.group].middleCols(column, n).bottomRows(fs);
+                    const Mat& exchangeOp = g.ops->channels[g.channelOps == 1 ? 0 : c].exchange;
+                    small_product::addProduct(exchangeOp, fields, out);
+                    if (carries)
+                        small_product::addProduct(g.ops->carry, arrived.middleCols(c * n, n), out);
+                }
+            }
+            change2[ti] = moved2;
+            norm2[ti] = arrived2;
+        };
+        auto iterate = [&](int round, std::size_t ti) {
+            if (channels == 3)
+                iterateWith.template operator()<3>(round, ti);
+            else
+                iterateWith.template operator()<1>(round, ti);
         };
         // After each iteration, once: has the light that arrives settled? The sums run in
         // task order, whichever thread runs this, so the answer does not depend on timing.

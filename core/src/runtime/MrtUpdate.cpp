@@ -249,7 +249,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                                                 l.fromSlot * f;
                             float* to = xs + g.k + l.toSlot * f;
                             float* also = arrived + l.toSlot * f;
-                            applyLink(l, 1, &from, &to, l.last && carries ? &also : nullptr);
+                            applyLink<1>(l, &from, &to, l.last && carries ? &also : nullptr);
                         }
                         const int col = c * m + j;
                         const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];

@@ -228,12 +228,18 @@ private:
         int fromSlot = 0, toSlot = 0;     ///< open-side index
         int through = -1;                 ///< composed through operator, -1 for neighbours
         bool last = false;                ///< ends `depth` cells away: carried on from there
+        /// Where the source's field is in its group's sent matrix (channel 0), and how far
+        /// apart its channels are, in floats: the bounce loop reads it without looking up
+        /// the group.
+        int fromOffset = 0, fromChannelStride = 0;
     };
 
     /// Light carried along link `l`, for each of `channels` channels c: from[c] (its
     /// source's sent field) is added to to[c] and, when `also` is not null, to also[c] (what
-    /// arrived at a link's end, carried on).
-    void applyLink(const Link& l, int channels, const float* const* from, float* const* to,
+    /// arrived at a link's end, carried on). The channel count is a template argument so
+    /// that a link's fields stay in registers.
+    template <int channels>
+    void applyLink(const Link& l, const float* const* from, float* const* to,
                    float* const* also) const;
     /// Copies channels first ... first + channels - 1 of `cell`'s direct light into out[0],
     /// out[1], ... (float); bit c of the answer is set when out[c] is not all zero.
