@@ -288,10 +288,10 @@ void MrtSolver::planTasks(const std::vector<int>& rowOrder) {
     // Parts: one stretch of rows per worker thread, of equal work. The threaded stages hand
     // each worker its own part first (parallelForParts), so the bounce loop reads fields that
     // its own core sent, and only the links across a part's border cross between the cores'
-    // caches. A level whose bounce loop runs on one thread (below kThreadLoopFrom cells) is one
-    // part: there its stages gain nothing from parts, and lose by them (cedec_scale's 36 cells
-    // in 2 parts: narrower slices, relight 0.20 -> 0.26 ms).
-    const int parts = m_cellSlot.size() >= kThreadLoopFrom ? std::max(1, workerThreadCount()) : 1;
+    // caches. Below kPartsFrom cells a level is one part, its slices handed out as they come:
+    // its state fits one core's L2 either way, and parts only narrow its slices (cedec_scale's
+    // 36 cells in 2 parts: relight 0.20 -> 0.26 ms with a serial loop, and no better threaded).
+    const int parts = m_cellSlot.size() >= kPartsFrom ? std::max(1, workerThreadCount()) : 1;
     std::vector<int> partOf(m_cellSlot.size(), 0);
     double total = 0;
     for (int c : rowOrder)
@@ -428,14 +428,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     const int f = m_fieldSize;
     const int groups = static_cast<int>(m_groups.size());
     const bool exchange = m_settings.depth > 0;
-    // Run body over the cell slices on the worker threads where splitting pays for the
-    // synchronisation. Projection and reconstruction (one each) pay from about 16 cells:
-    // cedec_scale (36 cells) projects and reconstructs 1.4x faster on two threads, while on
-    // default (12) the loop then runs on data the other core wrote and loses what they gain.
-    // The bounce loop synchronises once per iteration, about 6 us here, which costs more
-    // than it saves below 64 cells (cedec_scale: 0.10 ms serial, 0.16 threaded).
-    const bool threadStages = m_cellSlot.size() >= kThreadStagesFrom;
-    const bool threadLoop = m_cellSlot.size() >= kThreadLoopFrom;
+    // The stages run on the worker threads from kThreadFrom cells, where splitting pays for
+    // the synchronisation. The bounce loop waits for every thread once per iteration (about
+    // 1 us in parallelRounds); from 16 cells that pays: teaser (19 cells) propagates in 0.033
+    // against 0.039 ms serial, cedec_scale (36) in 0.076 against 0.098, while default (12)
+    // loses, 0.032 against 0.027.
+    const bool threadStages = m_cellSlot.size() >= kThreadFrom;
+    const bool threadLoop = threadStages;
     // Every stage hands out the same tasks in the same parts (planTasks), so a core works on
     // the cells whose state it wrote in the stage before.
     auto forTasks = [&](bool threaded, const std::function<void(std::size_t)>& body) {

@@ -269,9 +269,9 @@ private:
     std::vector<CellTask> m_cellTasks;
     /// The tasks of worker thread p are [m_partBegin[p], m_partBegin[p + 1]) (planTasks).
     std::vector<std::size_t> m_partBegin;
-    /// Levels from this many cells run their projection and reconstruction on the worker
-    /// threads, from kThreadLoopFrom their bounce loop too (relight() says why).
-    static constexpr std::size_t kThreadStagesFrom = 16, kThreadLoopFrom = 64;
+    /// Levels from kThreadFrom cells run their stages on the worker threads (relight() says
+    /// why); from kPartsFrom cells each thread has its own part of the level (planTasks).
+    static constexpr std::size_t kThreadFrom = 16, kPartsFrom = 64;
     void planTasks(const std::vector<int>& rowOrder);
     /// Columns of a slice that one operator covers: `count` columns from `column` of the
     /// group's state matrices and from `scratch` of a slice's scratch matrices (column
