@@ -56,11 +56,16 @@ void relight(benchmark::State& state, const std::string& name, int depth, int k)
     const MrtSolver solver(s.level, *s.mesh, *s.cache, settings);
     MrtTimings sum;
     int iterations = 0;
+    std::vector<Vec3> storage;
     for (auto _ : state) {
         // A full relight as the simulation plan runs it for a level without dynamic objects
-        // (the sample levels have none): three channels, no state kept for probes.
-        MrtResult r = solver.relight(s.direct, false, !s.level.objects.empty());
+        // (the sample levels have none): three channels, no state kept for probes, and the
+        // last answer's vertex vector reused, as the Relighter lends it (a new one each time
+        // timed its page faults: 0.3-0.4 ms of maze16's relight).
+        MrtResult r = solver.relight(s.direct, false, !s.level.objects.empty(), nullptr,
+                                     std::move(storage));
         benchmark::DoNotOptimize(r.indirect.data());
+        storage = std::move(r.indirect);
         sum.project += r.timings.project;
         sum.propagate += r.timings.propagate;
         sum.reconstruct += r.timings.reconstruct;
