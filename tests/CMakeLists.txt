@@ -126,7 +126,12 @@ add_test(NAME bench.quick
           --out ${CMAKE_BINARY_DIR}/test_output/bench-quick
           --cache-dir ${MRT_TEST_CACHE_DIR}/defaults-r8)
 set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
-                     FIXTURES_REQUIRED test_cache)
+                     FIXTURES_REQUIRED test_cache FIXTURES_SETUP bench_output)
+# What the bench hands to gnuplot draws the columns it names (bench_plots_test.sh).
+add_test(NAME bench.plots
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_plots_test.sh
+          ${CMAKE_BINARY_DIR}/test_output/bench-quick)
+set_tests_properties(bench.plots PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED bench_output)
 
 # libFuzzer targets and their smoke runs (MRT_FUZZ=ON, clang).
 if(MRT_FUZZ)

@@ -15,6 +15,7 @@
 #include "mrt/transport/ReferenceSolver.h"
 #include "mrt/transport/TransferMatrix.h"
 #include "mrt/util/AtomicFile.h"
+#include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
@@ -273,7 +274,19 @@ Peak measurePeak() {
 /// A CSV file written at the end, atomically.
 class Csv {
 public:
-    explicit Csv(std::string header) { m_text << header << "\n"; }
+    explicit Csv(std::string header) {
+        m_text << header << "\n";
+        std::istringstream names(header);
+        for (std::string name; std::getline(names, name, ',');)
+            m_columns.push_back(name);
+    }
+    /// gnuplot's name for the column headed `name` ("$12"): the plots find their columns
+    /// by name, so a column added to the CSV cannot shift what they draw.
+    std::string column(const std::string& name) const {
+        const auto it = std::find(m_columns.begin(), m_columns.end(), name);
+        MRT_CHECK(it != m_columns.end(), "no CSV column %s", name.c_str());
+        return "$" + std::to_string(it - m_columns.begin() + 1);
+    }
     template <typename... T> void row(const T&... values) {
         bool first = true;
         ((m_text << (first ? "" : ",") << field(values), first = false), ...);
@@ -282,6 +295,7 @@ public:
     Status write(const std::string& path) const { return writeFileAtomically(path, m_text.str()); }
 
 private:
+    std::vector<std::string> m_columns;
     /// One field, quoted as RFC 4180 says when it holds a comma, a quote or a line break
     /// ("place a module, undo").
     template <typename T> static std::string field(const T& value) {
@@ -434,6 +448,22 @@ int runBench(const BenchOptions& options) {
                         (rows[j].m.total.median < rows[i].m.total.median ||
                          rows[j].m.error.relRmse < rows[i].m.error.relRmse);
         pareto[i] = !dominated;
+    }
+    // The front on its own, per level in order of time, for the plots to draw as one line.
+    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance");
+    {
+        std::vector<std::size_t> front;
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            if (pareto[i])
+                front.push_back(i);
+        std::stable_sort(front.begin(), front.end(), [&](std::size_t a, std::size_t b) {
+            return std::tie(rows[a].level, rows[a].m.total.median) <
+                   std::tie(rows[b].level, rows[b].m.total.median);
+        });
+        for (std::size_t i : front)
+            paretoCsv.row(rows[i].level, fmt(rows[i].m.total.median), fmt(rows[i].m.error.relRmse),
+                          rows[i].basis, rows[i].k, rows[i].depth, rows[i].carry ? 1 : 0,
+                          fmt(rows[i].tolerance));
     }
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -669,7 +699,8 @@ int runBench(const BenchOptions& options) {
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
                              {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"},
-                             {&latency, "edit_latency.csv"}, {&skipsCsv, "skips.csv"}})
+                             {&latency, "edit_latency.csv"}, {&skipsCsv, "skips.csv"},
+                             {&paretoCsv, "pareto.csv"}})
         if (Status s = csv->write(dir + "/" + file); !s)
             return fail(kExitRuntime, s.error());
 
@@ -768,24 +799,35 @@ int runBench(const BenchOptions& options) {
     std::ostringstream gp;
     gp << "set datafile separator ','\nset terminal pngcairo size 900,600\nset key outside\n"
           "set logscale xy\nset grid\n";
+    // Columns by name (Csv::column): the relight plots had drawn reconstruct_ms against
+    // total_p90_ms, and no Pareto front, after columns were added to relight.csv.
+    auto rc = [&](const char* name) { return relight.column(name); };
+    const std::string level = "strcol(" + rc("level").substr(1) + ")",
+                      basis = "strcol(" + rc("basis").substr(1) + ")";
     for (const std::string& name : levelNames) {
         gp << "set output '" << name << "_error_vs_time.png'\n"
            << "set title 'MRT on " << name << ": error against relight time (resolution 8)'\n"
            << "set xlabel 'relight ms (median)'\nset ylabel 'rel_rmse vs reference'\n"
-           << "plot for [b in 'hybrid direct indirect'] 'relight.csv' using "
-              "(strcol(1) eq '"
-           << name
-           << "' && $2 == 8 && strcol(3) eq b ? $11 : 1/0):14 with points title b, "
-              "'relight.csv' using (strcol(1) eq '"
-           << name << "' && $19 == 1 ? $11 : 1/0):14 with linespoints lw 2 title 'Pareto front'\n";
+           << "plot for [b in 'hybrid direct indirect'] 'relight.csv' using (" << level
+           << " eq '" << name << "' && " << rc("resolution") << " == 8 && " << basis
+           << " eq b ? " << rc("total_ms") << " : 1/0):" << rc("rel_rmse").substr(1)
+           << " with points title b, 'pareto.csv' using (strcol("
+           << paretoCsv.column("level").substr(1) << ") eq '" << name << "' ? "
+           << paretoCsv.column("total_ms") << " : 1/0):" << paretoCsv.column("rel_rmse").substr(1)
+           << " with linespoints lw 2 title 'Pareto front'\n";
     }
     gp << "set output 'scaling.png'\nset title 'Full relight against level size'\n"
           "set xlabel 'modules'\nset ylabel 'ms (median)'\n"
-          "plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', "
-          "'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
+       << "plot 'scaling.csv' using " << scaling.column("modules").substr(1) << ":"
+       << scaling.column("total_ms").substr(1)
+       << " skip 1 with linespoints title 'relight', 'scaling.csv' using "
+       << scaling.column("modules").substr(1) << ":(" << scaling.column("modules")
+       << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
     gp << "unset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
           "set xlabel 'light samples (resolution 8)'\nset ylabel 'wall ms'\n"
-          "plot 'precompute.csv' using ($2 == 8 ? $1 : 1/0):3 skip 1 with linespoints title 'wall'\n";
+       << "plot 'precompute.csv' using (" << precompute.column("resolution") << " == 8 ? "
+       << precompute.column("samples") << " : 1/0):" << precompute.column("wall_ms").substr(1)
+       << " skip 1 with linespoints title 'wall'\n";
     if (Status s = writeFileAtomically(dir + "/plots.gp", gp.str()); !s)
         return fail(kExitRuntime, s.error());
     const std::string plot = "cd '" + dir + "' && gnuplot plots.gp 2>/dev/null";
@@ -794,8 +836,8 @@ int runBench(const BenchOptions& options) {
 
     std::printf("bench       %s in %.1f s; peak %.0f GFLOP/s, %.1f GB/s\n", dir.c_str(),
                 msSince(start) / 1000, peak.gflops, peak.gbPerS);
-    std::printf("wrote       relight.csv reference.csv scaling.csv precompute.csv edit_latency.csv "
-                "skips.csv summary.md%s\n",
+    std::printf("wrote       relight.csv pareto.csv reference.csv scaling.csv precompute.csv "
+                "edit_latency.csv skips.csv summary.md%s\n",
                 plotted ? " and PNG plots" : " (gnuplot not found: no plots)");
     return kExitOk;
 }

@@ -1,0 +1,35 @@
+#!/bin/bash
+# What `mrt bench` hands to gnuplot draws the columns it says: the error plots take total_ms
+# and rel_rmse from relight.csv by their header (they once drew reconstruct_ms against
+# total_p90_ms when columns were added), and the Pareto front comes from pareto.csv, each
+# level's rows in order of time, so that it is one line.
+# Usage: bench_plots_test.sh BENCH_OUTPUT_DIR (the bench.quick test's --out)
+set -u
+dir="$1"
+for f in relight.csv pareto.csv plots.gp; do
+    [ -s "$dir/$f" ] || { echo "FAIL: $dir/$f is missing or empty"; exit 1; }
+done
+column() { # file, name: the 1-based index of the column with that header
+    head -1 "$1" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1
+}
+time=$(column "$dir/relight.csv" total_ms)
+rmse=$(column "$dir/relight.csv" rel_rmse)
+[ -n "$time" ] && [ -n "$rmse" ] || { echo "FAIL: relight.csv has no total_ms or rel_rmse"; exit 1; }
+plots=$(grep -c "relight.csv' using .* ? \\\$$time : 1/0):$rmse with points" "$dir/plots.gp")
+levels=$(grep -c "_error_vs_time.png'" "$dir/plots.gp")
+[ "$levels" -gt 0 ] && [ "$plots" -eq "$levels" ] ||
+    { echo "FAIL: $plots of $levels error plots draw \$$time against $rmse"; exit 1; }
+ptime=$(column "$dir/pareto.csv" total_ms)
+prmse=$(column "$dir/pareto.csv" rel_rmse)
+[ "$(grep -c "pareto.csv' using .* ? \\\$$ptime : 1/0):$prmse with linespoints" "$dir/plots.gp")" -eq "$levels" ] ||
+    { echo "FAIL: the Pareto fronts are not drawn from pareto.csv's total_ms and rel_rmse"; exit 1; }
+# Each level's rows are together and in order of time, and none is slower and less accurate
+# than another of its level's (a front falls in error as it rises in time).
+awk -F, -v t="$ptime" -v e="$prmse" 'NR > 1 {
+    if ($1 == level && ($t + 0 < time || $e + 0 > error)) { print "FAIL: pareto.csv row " NR " (" $0 ")"; bad = 1 }
+    if ($1 != level && seen[$1]++) { print "FAIL: level " $1 " comes twice"; bad = 1 }
+    level = $1; time = $t + 0; error = $e + 0
+} END { exit bad }' "$dir/pareto.csv" || exit 1
+rows=$(($(wc -l <"$dir/pareto.csv") - 1))
+[ "$rows" -ge "$levels" ] || { echo "FAIL: $rows front rows for $levels levels"; exit 1; }
+echo "PASS: $levels error plots, $rows Pareto rows"
