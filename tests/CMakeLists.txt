@@ -127,7 +127,8 @@ add_test(NAME bench.quick
           --cache-dir ${MRT_TEST_CACHE_DIR}/defaults-r8)
 set_tests_properties(bench.quick PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
                      FIXTURES_REQUIRED test_cache FIXTURES_SETUP bench_output)
-# What the bench hands to gnuplot draws the columns it names (bench_plots_test.sh).
+# What the bench hands to gnuplot draws the columns it names, and its CSV rows are as wide
+# as their headers (bench_plots_test.sh).
 add_test(NAME bench.plots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_plots_test.sh
           ${CMAKE_BINARY_DIR}/test_output/bench-quick)

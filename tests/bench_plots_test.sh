@@ -32,4 +32,19 @@ awk -F, -v t="$ptime" -v e="$prmse" 'NR > 1 {
 } END { exit bad }' "$dir/pareto.csv" || exit 1
 rows=$(($(wc -l <"$dir/pareto.csv") - 1))
 [ "$rows" -ge "$levels" ] || { echo "FAIL: $rows front rows for $levels levels"; exit 1; }
-echo "PASS: $levels error plots, $rows Pareto rows"
+# Every row of every CSV has its header's number of fields (a comma inside quotes is not a
+# separator: "place a module, undo"). The latency rows once put all their stage times into
+# one quoted field.
+for csv in "$dir"/*.csv; do
+    awk -v file="$(basename "$csv")" '{
+        n = 1; quoted = 0
+        for (i = 1; i <= length($0); ++i) {
+            c = substr($0, i, 1)
+            if (c == "\"") quoted = !quoted
+            else if (c == "," && !quoted) ++n
+        }
+        if (NR == 1) want = n
+        else if (n != want) { print "FAIL: " file " row " NR " has " n " fields, the header " want; bad = 1 }
+    } END { exit bad }' "$csv" || exit 1
+done
+echo "PASS: $levels error plots, $rows Pareto rows, every CSV row as wide as its header"

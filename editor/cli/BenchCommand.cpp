@@ -287,9 +287,17 @@ public:
         MRT_CHECK(it != m_columns.end(), "no CSV column %s", name.c_str());
         return "$" + std::to_string(it - m_columns.begin() + 1);
     }
-    template <typename... T> void row(const T&... values) {
+    template <typename... T> void row(const T&... values) { rowThen({}, values...); }
+    /// One row: the values, then each of `more` as a field of its own (the latency rows'
+    /// stage columns, as many as the stages).
+    template <typename... T>
+    void rowThen(const std::vector<std::string>& more, const T&... values) {
         bool first = true;
         ((m_text << (first ? "" : ",") << field(values), first = false), ...);
+        for (const std::string& v : more) {
+            m_text << (first ? "" : ",") << field(v);
+            first = false;
+        }
         m_text << "\n";
     }
     Status write(const std::string& path) const { return writeFileAtomically(path, m_text.str()); }
@@ -577,18 +585,19 @@ int runBench(const BenchOptions& options) {
                       << cellsUpdated << " | " << fmt(sp.median)
                       << " | " << fmt(full.median / sp.median) << "x | "
                       << plan.value("layout", std::string("?")) << " |";
-            std::string stageCols;
+            // One field per stage (joined into one string they became one quoted field).
+            std::vector<std::string> stageCols;
             for (const std::string& st : stageNames) {
                 const double v = spreadOf(stages[st]).median;
-                stageCols += "," + fmt(v);
+                stageCols.push_back(fmt(v));
                 latencyMd << " " << fmt(v) << " |";
             }
             latencyMd << "\n";
-            latency.row(name, held ? 1 : 0, gi, fmt(sp.median), fmt(sp.p10), fmt(sp.p90),
-                        fmt(full.median / sp.median), plan.value("layout", std::string("?")),
-                        plan.contains("direct") ? plan["direct"].value("recomputed", 0) : 0,
-                        visibility, plan.value("channels", 3), cellsUpdated,
-                        stageCols.substr(1));
+            latency.rowThen(stageCols, name, held ? 1 : 0, gi, fmt(sp.median), fmt(sp.p10),
+                            fmt(sp.p90), fmt(full.median / sp.median),
+                            plan.value("layout", std::string("?")),
+                            plan.contains("direct") ? plan["direct"].value("recomputed", 0) : 0,
+                            visibility, plan.value("channels", 3), cellsUpdated);
         };
         for (const auto& [held, local] : {std::pair{false, true}, {true, true}, {true, false}}) {
             auto time = [&, held = held, local = local](const char* name, const auto& edit, bool) {
@@ -628,9 +637,9 @@ int runBench(const BenchOptions& options) {
         }
         latencyMd << "| full rebuild | - | full | " << maze->cells.size() << " | "
                   << fmt(full.median) << " | 1x | rebuilt |\n";
-        latency.row("full rebuild", 0, "full", fmt(full.median), fmt(full.p10), fmt(full.p90), 1,
-                    "rebuilt", maze->lights.size(), maze->cells.size(), 3, maze->cells.size(),
-                    std::string(stageNames.size() - 1, ','));
+        latency.rowThen(std::vector<std::string>(stageNames.size()), "full rebuild", 0, "full",
+                        fmt(full.median), fmt(full.p10), fmt(full.p90), 1, "rebuilt",
+                        maze->lights.size(), maze->cells.size(), 3, maze->cells.size());
         tick();
     }
 
