@@ -67,10 +67,11 @@ test)
         # The bench smoke and the probe accuracy study on the sample levels take about 4 and 5
         # minutes under the sanitizers here (the other 231 tests: 15 minutes on one core), and every
         # path they run is also run there by other tests: to stay within CI's time they run in
-        # the plain pass only, unless MRT_ASAN=all.
+        # the plain pass only, unless MRT_ASAN=all; bench.plots, which reads the bench smoke's
+        # output, goes with it.
         skip=()
         if [ "${MRT_ASAN:-1}" != all ]; then
-            skip=(-E '^(bench\.quick|ProbeAccuracy\.SampleLevels)$')
+            skip=(-E '^(bench\.quick|bench\.plots|ProbeAccuracy\.SampleLevels)$')
         fi
         UBSAN_OPTIONS="suppressions=$PWD/cmake/ubsan.supp:print_stacktrace=1" \
             ctest --test-dir build-asan --output-on-failure -j "$jobs" "${skip[@]}" || status=$?
