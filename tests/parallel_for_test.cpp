@@ -99,6 +99,21 @@ TEST(ParallelRounds, StopsAtTheMostRoundsAllowed) {
     }
 }
 
+TEST(ParallelRounds, NoRoundsAllowedRunsNothing) {
+    for (int workers : {1, 2}) {
+        Workers scope(workers);
+        std::atomic<int> calls{0}, decisions{0};
+        EXPECT_EQ(parallelRounds({0, 3, 6}, 0, [&](int, std::size_t) { calls.fetch_add(1); },
+                                 [&](int) {
+                                     decisions.fetch_add(1);
+                                     return true;
+                                 }),
+                  0);
+        EXPECT_EQ(calls.load(), 0) << workers << " workers";
+        EXPECT_EQ(decisions.load(), 0) << workers << " workers";
+    }
+}
+
 TEST(ParallelRounds, InsideAParallelLoopRunsOnItsOwnThread) {
     Workers scope(2);
     std::atomic<int> calls{0};

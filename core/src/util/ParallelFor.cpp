@@ -193,6 +193,8 @@ int parallelRounds(const std::vector<std::size_t>& partBegin, int maxRounds,
     const std::size_t parts = partBegin.size() - 1;
     const std::size_t count = partBegin.back();
     MRT_CHECK(count < (std::size_t{1} << 32), "%zu tasks", count);
+    if (maxRounds <= 0)
+        return 0;
     const int threads = static_cast<int>(std::min<std::size_t>(workerThreadCount(), count));
     if (threads <= 1 || t_inPool) {
         for (int r = 0; r < maxRounds; ++r) {
