@@ -7,6 +7,7 @@
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/util/ParallelFor.h"
 
 #include <gtest/gtest.h>
 
@@ -262,6 +263,33 @@ TEST(MrtPropagation, RotatingTheLevelOnlyPermutes) {
             maxDiff = std::max(maxDiff, std::abs(a[i][c] - b[i][c]));
         }
     EXPECT_LT(maxDiff, 1e-4 * maxValue);
+}
+
+TEST(MrtPropagation, SameAnswerBitForBitOnAnyNumberOfThreads) {
+    // From 64 cells the solver slices the level into one part per worker thread, so the
+    // slices follow the thread count; every product and every convergence sum must not.
+    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
+    ASSERT_TRUE(level) << level.error();
+    ASSERT_GE(level->cells.size(), 64u);
+    const LevelMesh mesh(*level, kResolution);
+    RayScene scene(mesh);
+    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    auto relightOn = [&](int threads) {
+        setWorkerThreadCount(threads);
+        const MrtSolver solver(*level, mesh, sharedCache(), atDepth(2));
+        MrtResult r = solver.relight(direct);
+        setWorkerThreadCount(0);
+        return r;
+    };
+    const MrtResult one = relightOn(1);
+    for (int threads : {2, 3, 5}) {
+        const MrtResult many = relightOn(threads);
+        EXPECT_EQ(many.iterations, one.iterations) << threads << " threads";
+        ASSERT_EQ(many.indirect.size(), one.indirect.size());
+        for (std::size_t i = 0; i < one.indirect.size(); ++i)
+            ASSERT_EQ(many.indirect[i], one.indirect[i]) << "vertex " << i << ", " << threads
+                                                         << " threads";
+    }
 }
 
 TEST(MrtPropagation, SameInputSameOutputBitForBit) {

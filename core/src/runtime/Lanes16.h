@@ -29,6 +29,14 @@ inline void addTo(float* p, Lanes16 v) {
     store(p, load(p) + v);
 }
 
+/// The lanes' sum, in double, always in the same order.
+inline double sum(Lanes16 v) {
+    double total = 0;
+    for (int i = 0; i < 16; ++i)
+        total += v[i];
+    return total;
+}
+
 /// The first n (1 to 16) floats at p, the other lanes zero; nothing past them is read.
 inline Lanes16 loadFirst(const float* p, int n) {
 #if defined(__AVX512F__)

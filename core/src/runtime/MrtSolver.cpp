@@ -299,9 +299,11 @@ void MrtSolver::planTasks(const std::vector<int>& rowOrder) {
     double before = 0;
     for (int c : rowOrder) {
         const double w = cost(c);
-        // A cell belongs to the part its middle falls in.
-        partOf[static_cast<std::size_t>(c)] =
-            std::min(parts - 1, static_cast<int>((before + 0.5 * w) / total * parts));
+        // A cell belongs to the part its middle falls in (every cell costs something: each
+        // module has an open side; the test keeps a zero total from dividing).
+        if (total > 0)
+            partOf[static_cast<std::size_t>(c)] =
+                std::min(parts - 1, static_cast<int>((before + 0.5 * w) / total * parts));
         before += w;
     }
     // Slices of at most 48 cells of one group within one part, every channel: 48 columns
@@ -542,7 +544,12 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     int now = 0;
     if (exchange) {
         const std::size_t tasks = m_cellTasks.size();
-        std::vector<double> change2(tasks), norm2(tasks);
+        // Per cell (flat index m_groupBase[g] + j): how much what arrives there changed in
+        // the last iteration, and how much arrived, squared. Per cell and not per slice, so
+        // that the sums do not depend on how the level is sliced, which follows the number
+        // of worker threads (planTasks).
+        std::vector<double> change2(static_cast<std::size_t>(m_groupBase.back())),
+            norm2(change2.size());
         // Iteration `round` (from 0) reads sent[round % 2] and writes the other buffer.
         auto iterateWith = [&]<int Channels>(int round, std::size_t ti) {
             const std::vector<Mat>& before = sent[round % 2];
@@ -566,7 +573,6 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 inBuffer.resize(scratch);
                 arrivedBuffer.resize(scratch);
             }
-            double moved2 = 0, arrived2 = 0;
             for (int first = 0; first < t.count; first += kLoopRun) {
                 const int n = std::min(kLoopRun, t.count - first);
                 Eigen::Map<Mat> in(inBuffer.data(), fs, Channels * n);
@@ -600,13 +606,34 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     }
                 }
                 // What lands in a module is new direct light for it: what it sends next.
+                // A cell's fields take what landed, and the change and the light that landed
+                // are summed per cell, over its channels, in one pass (lane sums, reduced once
+                // per cell: the order is the cell's own, however the level is sliced).
+                lanes::Lanes16 moved2[kLoopRun] = {}, arrived2[kLoopRun] = {};
                 for (int c = 0; c < Channels; ++c) {
                     const int column = c * m + t.begin + first;
                     auto fields = x[t.group].middleCols(column, n).bottomRows(fs);
                     const auto landed = in.middleCols(c * n, n);
-                    moved2 += (landed - fields).squaredNorm();
-                    arrived2 += landed.squaredNorm();
-                    fields = landed;
+                    for (int i = 0; i < n; ++i) {
+                        float* to = fields.col(i).data();
+                        const float* from = landed.col(i).data();
+                        int r = 0;
+                        for (; r + 16 <= fs; r += 16) {
+                            const lanes::Lanes16 l = lanes::load(from + r);
+                            const lanes::Lanes16 d = l - lanes::load(to + r);
+                            moved2[i] += d * d;
+                            arrived2[i] += l * l;
+                            lanes::store(to + r, l);
+                        }
+                        if (r < fs) { // a field size that is not a multiple of 16
+                            const int rest = fs - r;
+                            const lanes::Lanes16 l = lanes::loadFirst(from + r, rest);
+                            const lanes::Lanes16 d = l - lanes::loadFirst(to + r, rest);
+                            moved2[i] += d * d;
+                            arrived2[i] += l * l;
+                            lanes::storeFirst(to + r, l, rest);
+                        }
+                    }
                     auto out = after[t.group].middleCols(column, n);
                     out = y0[t.group].middleCols(column, n).bottomRows(fs);
                     const Mat& exchangeOp = g.ops->channels[g.channelOps == 1 ? 0 : c].exchange;
@@ -614,9 +641,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     if (carries)
                         small_product::addProduct(g.ops->carry, arrived.middleCols(c * n, n), out);
                 }
+                const std::size_t cell =
+                    static_cast<std::size_t>(m_groupBase[t.group] + t.begin + first);
+                for (int i = 0; i < n; ++i) {
+                    change2[cell + i] = lanes::sum(moved2[i]);
+                    norm2[cell + i] = lanes::sum(arrived2[i]);
+                }
             }
-            change2[ti] = moved2;
-            norm2[ti] = arrived2;
         };
         auto iterate = [&](int round, std::size_t ti) {
             if (channels == 3)
@@ -625,12 +656,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 iterateWith.template operator()<1>(round, ti);
         };
         // After each iteration, once: has the light that arrives settled? The sums run in
-        // task order, whichever thread runs this, so the answer does not depend on timing.
+        // cell order, whichever thread runs this, so the answer depends neither on timing
+        // nor on the number of threads.
         auto another = [&](int round) {
             double change = 0, norm = 0;
-            for (std::size_t t = 0; t < tasks; ++t) {
-                change += change2[t];
-                norm += norm2[t];
+            for (std::size_t cell = 0; cell < change2.size(); ++cell) {
+                change += change2[cell];
+                norm += norm2[cell];
             }
             if (change <= m_settings.tolerance * m_settings.tolerance * norm)
                 return false;

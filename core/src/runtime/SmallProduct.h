@@ -108,11 +108,16 @@ void dispatch(const A& a, const B& b, Out& out) {
               "column-major blocks only");
     if (out.size() == 0)
         return;
+    if (a.cols() == 0) { // no depth: a's data may be null, and nothing is summed
+        if (!Add)
+            out.setZero();
+        return;
+    }
     product<Add>(a.data(), a.outerStride(), a.rows(), static_cast<int>(a.cols()), b.data(),
                  b.outerStride(), out.data(), out.outerStride(), b.cols());
 }
 
-/// out += a b.
+/// out += a b (out must not overlap a or b).
 template <typename A, typename B, typename Out>
 void addProduct(const A& a, const B& b, Out&& out) {
     dispatch<true>(a, b, out);
