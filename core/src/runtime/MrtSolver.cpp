@@ -435,20 +435,16 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // 1 us in parallelRounds); from 16 cells that pays: teaser (19 cells) propagates in 0.033
     // against 0.039 ms serial, cedec_scale (36) in 0.076 against 0.098, while default (12)
     // loses, 0.032 against 0.027.
-    const bool threadStages = m_cellSlot.size() >= kThreadFrom;
-    const bool threadLoop = threadStages;
+    const bool threaded = m_cellSlot.size() >= kThreadFrom;
     // Every stage hands out the same tasks in the same parts (planTasks), so a core works on
     // the cells whose state it wrote in the stage before.
-    auto forTasks = [&](bool threaded, const std::function<void(std::size_t)>& body) {
+    auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
         if (threaded) {
-            parallelForParts(m_partBegin, body);
+            parallelForParts(m_partBegin, [&](std::size_t t) { body(m_cellTasks[t]); });
         } else {
-            for (std::size_t t = 0; t < m_cellTasks.size(); ++t)
+            for (const CellTask& t : m_cellTasks)
                 body(t);
         }
-    };
-    auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
-        forTasks(threadStages, [&](std::size_t t) { body(m_cellTasks[t]); });
     };
 
     // Per group: y0 = [w0; s0] (the projected direct light, and what the cell sends before
@@ -675,7 +671,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // in one parallel loop for all iterations (parallelRounds): starting one per
         // iteration cost about 3 us each on this VM, 8 % of maze16's loop.
         int rounds = 0;
-        if (threadLoop) {
+        if (threaded) {
             rounds = parallelRounds(m_partBegin, m_settings.maxIterations, iterate, another);
         } else {
             for (bool more = true; more && rounds < m_settings.maxIterations; ++rounds) {

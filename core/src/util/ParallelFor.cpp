@@ -254,38 +254,9 @@ int parallelRounds(const std::vector<std::size_t>& partBegin, int maxRounds,
 
 void parallelForParts(const std::vector<std::size_t>& partBegin,
                       const std::function<void(std::size_t task)>& body) {
-    MRT_CHECK(!partBegin.empty() && partBegin.front() == 0, "parts must start at task 0");
-    const std::size_t parts = partBegin.size() - 1;
-    const std::size_t count = partBegin.back();
-    if (count == 0)
-        return;
-    const int threads = static_cast<int>(std::min<std::size_t>(workerThreadCount(), count));
-    if (threads <= 1 || t_inPool) {
-        for (std::size_t i = 0; i < count; ++i)
-            body(i);
-        return;
-    }
-    // One claim counter per part, each on its own cache line: the workers claim from their
-    // own part without contending, and only a worker that is done reads another's.
-    struct alignas(64) Counter {
-        std::atomic<std::size_t> next;
-    };
-    std::vector<Counter> next(parts);
-    for (std::size_t p = 0; p < parts; ++p)
-        next[p].next.store(partBegin[p], std::memory_order_relaxed);
-    const std::function<void()> worker = [&] {
-        const std::size_t own = static_cast<std::size_t>(t_worker) % parts;
-        for (std::size_t step = 0; step < parts; ++step) {
-            const std::size_t p = (own + step) % parts;
-            for (;;) {
-                const std::size_t i = next[p].next.fetch_add(1, std::memory_order_relaxed);
-                if (i >= partBegin[p + 1])
-                    break;
-                body(i);
-            }
-        }
-    };
-    ThreadPool::instance().run(threads - 1, worker);
+    // One round of parallelRounds: the same claims, per part, with the same preference.
+    parallelRounds(partBegin, 1, [&](int, std::size_t task) { body(task); },
+                   [](int) { return false; });
 }
 
 } // namespace mrt
