@@ -37,6 +37,7 @@ add_library(mrt_core STATIC
   src/runtime/MrtSolver.cpp
   src/runtime/MrtUpdate.cpp
   src/runtime/LightingError.cpp
+  src/runtime/ProbeError.cpp
   src/runtime/SphericalHarmonics.cpp
   src/runtime/LightProbes.cpp
 )

@@ -8,6 +8,7 @@
 #include "mrt/level/LevelIO.h"
 #include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/LightingError.h"
+#include "mrt/runtime/ProbeError.h"
 #include "mrt/transport/RadianceGather.h"
 #include "mrt/util/ParallelFor.h"
 
@@ -23,8 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const Vec3 kNormals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-
 ModuleCache& cacheFor(int resolution) {
     static std::map<int, std::unique_ptr<ModuleCache>> caches;
     auto& c = caches[resolution];
@@ -34,32 +33,6 @@ ModuleCache& cacheFor(int resolution) {
         c = std::make_unique<ModuleCache>(test::cacheDir("defaults-r" + std::to_string(resolution)), s);
     }
     return *c;
-}
-
-/// Probe irradiance against the gathered reference over sample points and the six normals:
-/// all three relative to the mean reference value (as LightingError).
-struct ProbeError {
-    double relRmse = 0, relMeanAbs = 0, meanBias = 0, referenceMean = 0;
-    int samples = 0;
-};
-
-ProbeError compare(const std::vector<Vec3>& probe, const std::vector<Vec3>& reference) {
-    ProbeError e;
-    double sq = 0, abs = 0, bias = 0, ref = 0;
-    for (std::size_t i = 0; i < probe.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            const double d = probe[i][c] - reference[i][c];
-            sq += d * d;
-            abs += std::abs(d);
-            bias += d;
-            ref += reference[i][c];
-        }
-    const double n = 3.0 * probe.size();
-    e.referenceMean = ref / n;
-    e.relRmse = std::sqrt(sq / n) / e.referenceMean;
-    e.relMeanAbs = abs / n / e.referenceMean;
-    e.meanBias = bias / n / e.referenceMean;
-    return e;
 }
 
 /// Everything one comparison needs: the reference (solve + radiosity + ray scene) and the
@@ -88,43 +61,16 @@ std::unique_ptr<Setup> prepare(const Level& level, int resolution, const MrtSett
     return s;
 }
 
-/// Probe and reference irradiance at `points` x the six normals.
+/// The probes' error against the reference gathered at `points` (each facing six ways).
 ProbeError measure(const Setup& s, const std::vector<Vec3>& points, int raysPerAxis) {
-    std::vector<Vec3> probe(points.size() * 6), reference(points.size() * 6);
-    parallelFor(points.size(), 4, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i)
-            for (int n = 0; n < 6; ++n) {
-                probe[i * 6 + n] = *s.probes->irradiance(points[i], kNormals[n]);
-                reference[i * 6 + n] = gatherIrradiance(s.ref.mesh, *s.scene, s.radiosity,
-                                                        points[i], kNormals[n], raysPerAxis);
-            }
-    });
-    ProbeError e = compare(probe, reference);
-    e.samples = static_cast<int>(points.size());
-    return e;
+    return compareProbes(*s.probes,
+                         gatherProbeSamples(s.ref.mesh, *s.scene, s.radiosity, points, raysPerAxis));
 }
 
 std::vector<Vec3> probeCentres(const LightProbes& p) {
     std::vector<Vec3> out;
     for (int i = 0; i < p.probeCount(); ++i)
         out.push_back(p.probePosition(i));
-    return out;
-}
-
-/// `perCell` points per cell, deterministic, anywhere in [5%, 95%] of the cell.
-std::vector<Vec3> scatteredPoints(const Level& level, int perCell) {
-    std::vector<Vec3> out;
-    std::uint32_t state = 12345;
-    auto next = [&] {
-        state = state * 1664525u + 1013904223u;
-        return 0.05 + 0.9 * (state >> 8) / double(1u << 24);
-    };
-    const double s = level.cellSize;
-    for (const Cell& c : level.cells)
-        for (int i = 0; i < perCell; ++i) {
-            const double x = next(), y = next(), z = next();
-            out.push_back({(c.x + x) * s, y * s, (c.z + z) * s});
-        }
     return out;
 }
 
@@ -143,7 +89,7 @@ TEST(ProbeAccuracy, GatherOfAUniformRoomIsItsRadiosity) {
     const LevelMesh mesh(level, 4);
     const RayScene scene(mesh);
     const std::vector<Vec3> ones(mesh.vertices().size(), Vec3{1, 1, 1});
-    for (const Vec3& n : kNormals) {
+    for (const Vec3& n : kAxisNormals) {
         const Vec3 e = gatherIrradiance(mesh, scene, ones, {3.1, 1.3, 2.7}, n, 16);
         EXPECT_NEAR(e.x, 1.0, 1e-6);
     }
@@ -167,7 +113,7 @@ TEST(ProbeAccuracy, ClosedRoomFurnaceMatchesTheAnalyticAverage) {
     double worst = 0, sum = 0;
     int count = 0;
     for (int i = 0; i < probes.probeCount(); ++i)
-        for (const Vec3& n : kNormals) {
+        for (const Vec3& n : kAxisNormals) {
             const double e = probes.irradiance(probes.probePosition(i), n)->x;
             worst = std::max(worst, std::abs(e - 1));
             sum += e;
@@ -182,7 +128,7 @@ TEST(ProbeAccuracy, ClosedRoomMatchesTheReference) {
     const Level level = test::closedRoom(0.5);
     const auto s = prepare(level, 4, MrtSettings{});
     const ProbeError atProbes = measure(*s, probeCentres(*s->probes), 32);
-    const ProbeError scattered = measure(*s, scatteredPoints(level, 20), 32);
+    const ProbeError scattered = measure(*s, scatteredCellPoints(level, 20), 32);
     std::printf("closed room (resolution 4):\n");
     print("at probe centres", atProbes);
     print("at scattered points", scattered);
@@ -195,7 +141,7 @@ TEST(ProbeAccuracy, SmallMazeMatchesTheReference) {
     const Level level = test::smallMaze();
     const auto s = prepare(level, 4, MrtSettings{});
     const ProbeError atProbes = measure(*s, probeCentres(*s->probes), 32);
-    const ProbeError scattered = measure(*s, scatteredPoints(level, 20), 32);
+    const ProbeError scattered = measure(*s, scatteredCellPoints(level, 20), 32);
     std::printf("small maze (resolution 4):\n");
     print("at probe centres", atProbes);
     print("at scattered points", scattered);
@@ -206,7 +152,8 @@ TEST(ProbeAccuracy, SmallMazeMatchesTheReference) {
 
 TEST(ProbeAccuracy, SampleLevels) {
     // The aim: <= 10 % between probes on the sample mazes, at the default grid (4).
-    // The same MRT solution through the coarser grid 3 is printed beside it.
+    // The same MRT solution through the coarser grid 3 and with the cell's direct light
+    // through the basis (ProbeDirect::Basis) are measured beside it.
     for (const char* name : {"default.json", "maze8.json"}) {
         const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name);
         ASSERT_TRUE(level) << level.error();
@@ -217,9 +164,13 @@ TEST(ProbeAccuracy, SampleLevels) {
         std::printf("%s (resolution %d, %d cells, %d probes; reference + MRT %.1f s):\n", name,
                     kDefaultResolution, static_cast<int>(level->cells.size()),
                     s->probes->probeCount(), seconds);
-        const std::vector<Vec3> scatteredAt = scatteredPoints(*level, 20);
-        const ProbeError atProbes = measure(*s, probeCentres(*s->probes), 64);
-        const ProbeError scattered = measure(*s, scatteredAt, 64);
+        // The reference is gathered once per point set; every probe set below reads it.
+        const ProbeSamples centres =
+            gatherProbeSamples(s->ref.mesh, *s->scene, s->radiosity, probeCentres(*s->probes), 64);
+        const ProbeSamples scatteredAt = gatherProbeSamples(
+            s->ref.mesh, *s->scene, s->radiosity, scatteredCellPoints(*level, 20), 64);
+        const ProbeError atProbes = compareProbes(*s->probes, centres);
+        const ProbeError scattered = compareProbes(*s->probes, scatteredAt);
         print("at probe centres", atProbes);
         print("at scattered points", scattered);
         EXPECT_LT(atProbes.relRmse, 0.06) << name;
@@ -227,10 +178,25 @@ TEST(ProbeAccuracy, SampleLevels) {
         EXPECT_LT(std::abs(scattered.meanBias), 0.02) << name;
         ProbeSettings three;
         three.grid = 3;
-        s->probes = std::make_unique<LightProbes>(*level, s->ref.mesh,
-                                                  cacheFor(kDefaultResolution), MrtSettings{}, three);
-        s->probes->update(s->mrt, s->ref.direct);
-        print("grid 3, at scattered points", measure(*s, scatteredAt, 64));
+        LightProbes grid3(*level, s->ref.mesh, cacheFor(kDefaultResolution), MrtSettings{}, three);
+        grid3.update(s->mrt, s->ref.direct);
+        print("grid 3, at scattered points", compareProbes(grid3, scatteredAt));
+        // The cell's own reflected direct light through the basis (CEDEC's probes), at the
+        // same grid-4 centres. Measured: 0.072 / 0.099 at the centres, 0.097 / 0.118
+        // scattered (default / maze8), against 0.028 / 0.049 and 0.064 / 0.084 exact. The
+        // bounds leave a fifth for another machine's rounding; exact stays the default.
+        ProbeSettings basis;
+        basis.direct = ProbeDirect::Basis;
+        LightProbes viaBasis(*level, s->ref.mesh, cacheFor(kDefaultResolution), MrtSettings{},
+                             basis);
+        viaBasis.update(s->mrt, s->ref.direct);
+        const ProbeError basisAt = compareProbes(viaBasis, centres);
+        const ProbeError basisScattered = compareProbes(viaBasis, scatteredAt);
+        print("direct via basis, at centres", basisAt);
+        print("direct via basis, scattered", basisScattered);
+        EXPECT_LT(basisAt.relRmse, 0.12) << name;
+        EXPECT_LT(basisScattered.relRmse, 0.14) << name;
+        EXPECT_GT(basisAt.relRmse, atProbes.relRmse) << name; // the basis loses the hot spots
         const LightingError vertices =
             compareLighting(s->ref.mesh, s->mrt.indirect, s->ref.solution.indirect);
         std::printf("  (MRT vertex indirect: rel_rmse %.4f, mean_bias %+.4f)\n", vertices.relRmse,

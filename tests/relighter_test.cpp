@@ -372,3 +372,40 @@ TEST(Relighter, AHeldAnswerKeepsItsProbesAndTheNextUpdatesTheOtherSet) {
     EXPECT_EQ(kept->probes->shData(), keptSh);
     EXPECT_GT(probesDiffer(*last, *kept), 1e-3); // the light did move
 }
+
+TEST(Relighter, ProbeDirectSettingChoosesHowProbesSeeDirectLight) {
+    // "probe_direct" in a level's settings: read from JSON (a bad value names the key), and a
+    // change rebuilds the probes with the new mode, matching LightProbes built directly.
+    auto parsed = relightSettingsFromJson(Json{{"probe_direct", "basis"}}, "level.json: settings",
+                                          mrtSettings());
+    ASSERT_TRUE(parsed) << parsed.error();
+    EXPECT_EQ(parsed->probeDirect, "basis");
+    const auto bad = relightSettingsFromJson(Json{{"probe_direct", "fast"}}, "level.json: settings");
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error(), "level.json: settings.probe_direct: expected \"exact\" or \"basis\"");
+    RelightSettings unknown = mrtSettings();
+    unknown.probeDirect = "fast";
+    Relighter refused;
+    Level level = test::smallMaze();
+    Object ball;
+    ball.position = {1.5 * level.cellSize, 1.0, 0.5 * level.cellSize};
+    level.objects.push_back(ball);
+    const auto error = refused.relight(level, unknown);
+    ASSERT_FALSE(error);
+    EXPECT_EQ(error.error(), "unknown probe_direct \"fast\"");
+
+    Relighter live;
+    const auto exact = *live.relight(level, mrtSettings());
+    const auto basis = *live.relight(level, *parsed);
+    EXPECT_TRUE(basis->plan["probes_built"].get<bool>());
+    // The same as probes built on their own in basis mode, bit for bit (same products).
+    const LevelMesh mesh(level, 4);
+    ModuleCache cache(mrtSettings().cacheDir, PrecomputeSettings{4, level.cellSize});
+    const MrtSolver solver(level, mesh, cache, *mrtSettingsOf(*parsed));
+    ProbeSettings ps;
+    ps.direct = ProbeDirect::Basis;
+    LightProbes own(level, mesh, cache, *mrtSettingsOf(*parsed), ps);
+    own.update(solver.relight(basis->direct), basis->direct);
+    EXPECT_EQ(own.shData(), basis->probes->shData());
+    EXPECT_NE(exact->probes->shData(), basis->probes->shData());
+}

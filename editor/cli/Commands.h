@@ -39,6 +39,7 @@ struct SolveOptions {
     int depth = 2;
     bool noCarry = false; ///< MRT: cut free flight off at `depth` (CEDEC's truncation)
     double bounceTolerance = 1e-3; ///< MRT bounce loop: stop when the fields change less
+    std::string probeDirect = "exact"; ///< probes: their cell's direct light, exact or basis
     bool compare = false; ///< also run the reference and report the error
     CacheOptions cache;
 };
@@ -85,6 +86,7 @@ struct RenderOptions {
     bool noCarry = false;
     std::string basis;
     double tolerance = 0;
+    std::string probeDirect; ///< "exact" or "basis" (light probes)
 };
 
 /// Options of `mrt script`.

@@ -55,6 +55,8 @@ int runRender(const RenderOptions& options) {
         settings->basis = options.basis;
     if (options.tolerance > 0)
         settings->tolerance = options.tolerance;
+    if (!options.probeDirect.empty())
+        settings->probeDirect = options.probeDirect;
 
     auto t = Clock::now();
     Relighter relighter;

@@ -184,7 +184,9 @@ int runSolve(const SolveOptions& options) {
         // Probes light the dynamic objects: only when the level has some (the plan says so).
         if (!level.objects.empty()) {
             const auto probeStart = Clock::now();
-            LightProbes probes(level, mesh, cache, settings);
+            ProbeSettings probeSettings;
+            probeSettings.direct = *probeDirectFromName(options.probeDirect);
+            LightProbes probes(level, mesh, cache, settings, probeSettings);
             const double buildMs = msSince(probeStart);
             probes.update(result, direct);
             timings["probes"] = probes.lastUpdateMs();
@@ -224,6 +226,7 @@ int runSolve(const SolveOptions& options) {
                    {"iterations", iterations},
                    {"converged", bounceConverged},
                    {"bounce_tolerance", options.bounceTolerance},
+                   {"probe_direct", options.probeDirect},
                    {"variants", variantCount},
                    {"links", {{"neighbour", neighbourLinks}, {"through", throughLinks}}},
                    {"cache",

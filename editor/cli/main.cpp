@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
                          "MRT: stop the bounce loop between modules at this relative change")
         ->check(CLI::Range(1e-12, 0.5))
         ->capture_default_str();
+    solveCmd->add_option("--probe-direct", solve.probeDirect,
+                         "Light probes (levels with objects): their cell's reflected direct "
+                         "light from every vertex (exact) or through the basis (basis, faster)")
+        ->check(CLI::IsMember({"exact", "basis"}))
+        ->capture_default_str();
     solveCmd->add_flag("--compare", solve.compare,
                        "With --method mrt: also run the reference and report the error");
     addCacheFlags(*solveCmd, solve.cache);
@@ -124,6 +129,9 @@ int main(int argc, char** argv) {
     renderCmd->add_flag("--no-carry", render.noCarry, "MRT: drop light still travelling after --depth cells");
     renderCmd->add_option("--basis", render.basis, "MRT basis")->check(CLI::IsMember({"hybrid", "direct", "indirect"}));
     renderCmd->add_option("--tolerance", render.tolerance, "Solver tolerance")->check(CLI::Range(1e-12, 0.5));
+    renderCmd->add_option("--probe-direct", render.probeDirect,
+                          "Light probes: their cell's direct light, exact or basis")
+        ->check(CLI::IsMember({"exact", "basis"}));
 #endif
 
     try {

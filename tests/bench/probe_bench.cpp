@@ -2,7 +2,8 @@
 //   probe_bench --benchmark_min_time=0.2 [--benchmark_repetitions=5]
 // Per level with 1 and 2 worker threads; us_per_500_probes scales the time per update to 500
 // probes. Levels: the first 8 cells of maze8 at grid 4 (512 probes: the "500 probes" target),
-// its first 19 at grid 3 (513), all of maze8 (64 cells) and maze16 (256). The module cache comes from $MRT_CACHE_DIR (else the per-user
+// its first 19 at grid 3 (513), all of maze8 (64 cells) and maze16 (256); the first two
+// also with ProbeDirect::Basis. The module cache comes from $MRT_CACHE_DIR (else the per-user
 // cache) and is computed on first use.
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
@@ -32,9 +33,10 @@ struct Scene {
     std::unique_ptr<LightProbes> probes;
 };
 
-Scene& sceneFor(const std::string& name, int cells, int grid) {
-    static std::map<std::tuple<std::string, int, int>, std::unique_ptr<Scene>> scenes;
-    auto& s = scenes[{name, cells, grid}];
+Scene& sceneFor(const std::string& name, int cells, int grid,
+                ProbeDirect direct = ProbeDirect::Exact) {
+    static std::map<std::tuple<std::string, int, int, ProbeDirect>, std::unique_ptr<Scene>> scenes;
+    auto& s = scenes[{name, cells, grid, direct}];
     if (!s) {
         s = std::make_unique<Scene>();
         auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name + ".json");
@@ -56,13 +58,15 @@ Scene& sceneFor(const std::string& name, int cells, int grid) {
         s->result = solver.relight(s->direct);
         ProbeSettings probes;
         probes.grid = grid;
+        probes.direct = direct;
         s->probes = std::make_unique<LightProbes>(s->level, *s->mesh, *s->cache, mrt, probes);
     }
     return *s;
 }
 
-void update(benchmark::State& state, const std::string& name, int cells, int grid) {
-    Scene& s = sceneFor(name, cells, grid);
+void update(benchmark::State& state, const std::string& name, int cells, int grid,
+            ProbeDirect direct = ProbeDirect::Exact) {
+    Scene& s = sceneFor(name, cells, grid, direct);
     setWorkerThreadCount(static_cast<int>(state.range(0)));
     for (auto _ : state) {
         s.probes->update(s.result, s.direct);
@@ -94,6 +98,11 @@ void lookup(benchmark::State& state) {
 BENCHMARK_CAPTURE(update, maze8_first8_grid4, std::string("maze8"), 8, 4)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_first19_grid3, std::string("maze8"), 19, 3)
+    ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+// The same two with the cell's reflected direct light through the basis (ProbeDirect::Basis).
+BENCHMARK_CAPTURE(update, maze8_first8_grid4_basis, std::string("maze8"), 8, 4, ProbeDirect::Basis)
+    ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, maze8_first19_grid3_basis, std::string("maze8"), 19, 3, ProbeDirect::Basis)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_grid4, std::string("maze8"), 0, 4)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);

@@ -153,6 +153,18 @@ ProbeOperators computeProbeOperators(int resolution, double cellSize,
     return ops;
 }
 
+const char* probeDirectName(ProbeDirect direct) {
+    return direct == ProbeDirect::Basis ? "basis" : "exact";
+}
+
+std::optional<ProbeDirect> probeDirectFromName(const std::string& name) {
+    if (name == "exact")
+        return ProbeDirect::Exact;
+    if (name == "basis")
+        return ProbeDirect::Basis;
+    return std::nullopt;
+}
+
 std::uint64_t probeOperatorKey(const PrecomputeSettings& precompute, const ProbeSettings& probes) {
     char text[256];
     std::snprintf(text, sizeof text,

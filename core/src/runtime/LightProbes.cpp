@@ -4,6 +4,7 @@
 #include "mrt/transport/RayScene.h"
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
+#include "runtime/SmallProduct.h"
 
 #include <algorithm>
 #include <chrono>
@@ -21,7 +22,8 @@ struct LightProbes::TypeOps {
 struct LightProbes::Channel {
     Eigen::VectorXf albedo; ///< rho at the module's vertices
     /// [S rho B_ind | S rho Pin_E + V_E for each open side E]: probes * 9 x (k + f S), on the
-    /// state x = [w; c_E1; ...; c_ES] of the cell (S open sides in local side order).
+    /// state x = [w; c_E1; ...; c_ES] of the cell (S open sides in local side order). With
+    /// ProbeDirect::Basis, [S rho B_d | ...] on x = [w0; w; c_E1; ...] (k more columns).
     Eigen::MatrixXf shFromState;
 };
 
@@ -30,6 +32,7 @@ struct LightProbes::Group {
     SideSet open;
     int k = 0;
     int fieldSize = 0;
+    int directColumns = 0; ///< k with ProbeDirect::Basis (the state starts with w0), else 0
     bool grey = false; ///< one albedo and basis for all three channels: channels[0] serves all
     std::array<Channel, 3> channels;
 };
@@ -102,9 +105,10 @@ LightProbes::LightProbes(const Level& level, const LevelMesh& mesh, ModuleCache&
         return std::pair(m_cells[a].type, m_cells[a].group) <
                std::pair(m_cells[b].type, m_cells[b].group);
     });
-    // Tasks: the run of each module type, in pieces of at most kCellsPerTask cells. Each piece
-    // is one product with S, which Eigen copies ("packs") first: few, long pieces.
-    constexpr std::size_t kCellsPerTask = 16;
+    // Tasks: the run of each module type, in pieces of at most kCellsPerTask cells. The
+    // products read their operators where they are (SmallProduct.h), so a short piece costs
+    // no more per cell than a long one, and short pieces balance the threads.
+    constexpr std::size_t kCellsPerTask = 4;
     for (std::size_t a = 0; a < m_order.size();) {
         std::size_t b = a;
         while (b < m_order.size() && m_cells[m_order[b]].type == m_cells[m_order[a]].type)
@@ -132,15 +136,19 @@ LightProbes::LightProbes(const Level& level, const LevelMesh& mesh, ModuleCache&
         group->fieldSize = interfaces->basisSize();
         group->grey = module->grey;
         const int k = group->k, f = group->fieldSize;
+        group->directColumns = m_settings.direct == ProbeDirect::Basis ? k : 0;
+        const int k0 = group->directColumns;
         for (int c = 0; c < 3; ++c) {
             Eigen::VectorXd rho(moduleMesh.vertices().size());
             for (Eigen::Index i = 0; i < rho.size(); ++i)
                 rho(i) = v.materials[moduleMesh.vertices()[i].group][c];
             const Eigen::MatrixXd shFromIrradiance = t.shFromRadiosity * rho.asDiagonal();
-            Eigen::MatrixXd state(t.shFromRadiosity.rows(), k + f * group->open.count());
-            state.leftCols(k) =
-                shFromIrradiance * module->basis(c, mrt.basis).indirectFromCoeff.leftCols(k);
-            int column = k;
+            const ModuleBasis& basis = module->basis(c, mrt.basis);
+            Eigen::MatrixXd state(t.shFromRadiosity.rows(), k0 + k + f * group->open.count());
+            if (k0 > 0)
+                state.leftCols(k0) = shFromIrradiance * basis.directFromCoeff.leftCols(k0);
+            state.middleCols(k0, k) = shFromIrradiance * basis.indirectFromCoeff.leftCols(k);
+            int column = k0 + k;
             for (Side side : kAllSides) {
                 if (!group->open.has(side))
                     continue;
@@ -164,6 +172,10 @@ void LightProbes::update(const MrtResult& result, const std::vector<Vec3>& direc
     const auto start = std::chrono::steady_clock::now();
     MRT_CHECK(result.coefficients.size() == m_cells.size() * 3,
               "%zu coefficient vectors for %zu cells", result.coefficients.size(),
+              m_cells.size());
+    MRT_CHECK(m_settings.direct != ProbeDirect::Basis ||
+                  result.directCoefficients.size() == m_cells.size() * 3,
+              "%zu direct coefficient vectors for %zu cells", result.directCoefficients.size(),
               m_cells.size());
     MRT_CHECK(result.incomingFields.empty() || result.incomingFields.size() == m_cells.size() * 12,
               "%zu incoming fields for %zu cells", result.incomingFields.size(), m_cells.size());
@@ -191,47 +203,55 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
             ++runEnd;
         const TypeOps& t = *m_types[type];
         const Eigen::Index cells = static_cast<Eigen::Index>(runEnd - runBegin);
-        // What the surfaces reflect of their direct light, rho . e_d: column 3 j + channel
-        // is cell j's channel. Only cells with direct light are multiplied (most cells of a
-        // maze have none, and their columns would be exactly zero).
-        lit.resize(t.vertices, 3 * cells);
-        litCells.clear();
-        for (Eigen::Index j = 0; j < cells; ++j) {
-            const CellInfo& info = m_cells[m_order[runBegin + j]];
-            const Group& g = *m_groups[info.group];
-            MRT_CHECK(info.firstVertex + t.vertices <= static_cast<int>(direct.size()),
-                      "%zu direct values", direct.size());
-            const Vec3* e = direct.data() + info.firstVertex;
-            const float *r0 = g.channels[0].albedo.data(), *r1 = g.channels[1].albedo.data(),
-                        *r2 = g.channels[2].albedo.data();
-            const Eigen::Index slot = static_cast<Eigen::Index>(litCells.size());
-            float *c0 = lit.col(3 * slot).data(), *c1 = c0 + t.vertices, *c2 = c1 + t.vertices;
-            bool any = false;
-            for (int i = 0; i < t.vertices; ++i) {
-                c0[i] = r0[i] * static_cast<float>(e[i].x);
-                c1[i] = r1[i] * static_cast<float>(e[i].y);
-                c2[i] = r2[i] * static_cast<float>(e[i].z);
-                any = any || c0[i] != 0 || c1[i] != 0 || c2[i] != 0;
-            }
-            if (any)
-                litCells.push_back(j);
-        }
-        const Eigen::Index litCount = static_cast<Eigen::Index>(litCells.size());
-        if (litCount == cells) {
-            sh.noalias() = t.shFromRadiosity * lit;
-        } else {
+        // What the surfaces reflect of their direct light, from every vertex (Exact) or,
+        // with ProbeDirect::Basis, through the basis in the state product below.
+        if (m_settings.direct == ProbeDirect::Basis) {
             sh.setZero(rows, 3 * cells);
-            if (litCount > 0) {
-                litSh.noalias() = t.shFromRadiosity * lit.leftCols(3 * litCount);
-                for (Eigen::Index i = 0; i < litCount; ++i)
-                    sh.middleCols(3 * litCells[i], 3) = litSh.middleCols(3 * i, 3);
+        } else {
+            // rho . e_d: column 3 j + channel is cell j's channel. Only cells with direct
+            // light are multiplied (most cells of a maze have none, and their columns would be
+            // exactly zero).
+            lit.resize(t.vertices, 3 * cells);
+            litCells.clear();
+            for (Eigen::Index j = 0; j < cells; ++j) {
+                const CellInfo& info = m_cells[m_order[runBegin + j]];
+                const Group& g = *m_groups[info.group];
+                MRT_CHECK(info.firstVertex + t.vertices <= static_cast<int>(direct.size()),
+                          "%zu direct values", direct.size());
+                const Vec3* e = direct.data() + info.firstVertex;
+                const float *r0 = g.channels[0].albedo.data(), *r1 = g.channels[1].albedo.data(),
+                            *r2 = g.channels[2].albedo.data();
+                const Eigen::Index slot = static_cast<Eigen::Index>(litCells.size());
+                float *c0 = lit.col(3 * slot).data(), *c1 = c0 + t.vertices, *c2 = c1 + t.vertices;
+                bool any = false;
+                for (int i = 0; i < t.vertices; ++i) {
+                    c0[i] = r0[i] * static_cast<float>(e[i].x);
+                    c1[i] = r1[i] * static_cast<float>(e[i].y);
+                    c2[i] = r2[i] * static_cast<float>(e[i].z);
+                    any = any || c0[i] != 0 || c1[i] != 0 || c2[i] != 0;
+                }
+                if (any)
+                    litCells.push_back(j);
+            }
+            const Eigen::Index litCount = static_cast<Eigen::Index>(litCells.size());
+            if (litCount == cells) {
+                sh.resize(rows, 3 * cells);
+                small_product::setProduct(t.shFromRadiosity, lit, sh);
+            } else {
+                sh.setZero(rows, 3 * cells);
+                if (litCount > 0) {
+                    litSh.resize(rows, 3 * litCount);
+                    small_product::setProduct(t.shFromRadiosity, lit.leftCols(3 * litCount), litSh);
+                    for (Eigen::Index i = 0; i < litCount; ++i)
+                        sh.middleCols(3 * litCells[i], 3) = litSh.middleCols(3 * i, 3);
+                }
             }
         }
 
         // The module's indirect light (basis coefficients) and the light entering through its
         // openings (landing on its surfaces, and seen directly): the cells' states
-        // [w; c_E...] times the variant's operator, one product per variant (per channel
-        // unless grey).
+        // [(w0;) w; c_E...] times the variant's operator, one product per variant (per
+        // channel unless grey).
         for (Eigen::Index a = 0; a < cells;) {
             const Group& g = *m_groups[m_cells[m_order[runBegin + a]].group];
             Eigen::Index b = a;
@@ -239,6 +259,7 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
                 ++b;
             const Eigen::Index m = g.channels[0].shFromState.cols();
             states.setZero(m, 3 * (b - a));
+            const int k0 = g.directColumns;
             for (Eigen::Index j = a; j < b; ++j) {
                 const int cell = m_order[runBegin + j];
                 for (int c = 0; c < 3; ++c) {
@@ -246,10 +267,16 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
                     const Eigen::VectorXf& w = result.coefficients[cell * 3 + c];
                     MRT_CHECK(w.size() == g.k, "cell %d has %ld coefficients, expected %d", cell,
                               static_cast<long>(w.size()), g.k);
-                    x.head(g.k) = w;
+                    if (k0 > 0) {
+                        const Eigen::VectorXf& w0 = result.directCoefficients[cell * 3 + c];
+                        MRT_CHECK(w0.size() == k0, "cell %d has %ld direct coefficients, expected %d",
+                                  cell, static_cast<long>(w0.size()), k0);
+                        x.head(k0) = w0;
+                    }
+                    x.segment(k0, g.k) = w;
                     if (!fields)
                         continue;
-                    int column = g.k;
+                    int column = k0 + g.k;
                     for (int side = 0; side < 4; ++side) {
                         if (!g.open.has(static_cast<Side>(side)))
                             continue;
@@ -265,13 +292,14 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
                 }
             }
             if (g.grey) {
-                sh.middleCols(3 * a, 3 * (b - a)).noalias() += g.channels[0].shFromState * states;
+                small_product::addProduct(g.channels[0].shFromState, states,
+                                          sh.middleCols(3 * a, 3 * (b - a)));
             } else {
                 for (int c = 0; c < 3; ++c) {
                     Strided out(sh.col(3 * a + c).data(), sh.rows(), b - a,
                                 Eigen::OuterStride<>(3 * sh.rows()));
                     const Strided in(states.col(c).data(), m, b - a, Eigen::OuterStride<>(3 * m));
-                    out.noalias() += g.channels[c].shFromState * in;
+                    small_product::addProduct(g.channels[c].shFromState, in, out);
                 }
             }
             a = b;
@@ -427,6 +455,11 @@ Result<std::shared_ptr<const LightProbes>> lightLevelProbes(const Level& level,
     const Result<MrtSettings> mrt = mrtSettingsOf(settings);
     if (!mrt)
         return Error{mrt.error()};
+    const Result<ProbeSettings> fromSettings = probeSettingsOf(settings);
+    if (!fromSettings)
+        return Error{fromSettings.error()};
+    ProbeSettings withDirect = probes;
+    withDirect.direct = fromSettings->direct;
     const int resolution = settings.resolution > 0 ? settings.resolution : kDefaultResolution;
     PrecomputeSettings precompute;
     precompute.resolution = resolution;
@@ -437,7 +470,7 @@ Result<std::shared_ptr<const LightProbes>> lightLevelProbes(const Level& level,
     const RayScene scene(mesh);
     const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
     const MrtSolver solver(level, mesh, cache, *mrt);
-    auto out = std::make_shared<LightProbes>(level, mesh, cache, *mrt, probes);
+    auto out = std::make_shared<LightProbes>(level, mesh, cache, *mrt, withDirect);
     out->update(solver.relight(direct), direct);
     return std::shared_ptr<const LightProbes>(std::move(out));
 }

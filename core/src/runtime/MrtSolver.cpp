@@ -717,7 +717,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // Keep each cell's final state for probes (a few thousand small vectors: skipped when
     // nothing reads them), and the bounce loop's state for the next layout's update().
     if (keepState)
-        keepCellState(result, x, singleChannel);
+        keepCellState(result, y0, x, singleChannel);
     if (keep) {
         keep->channels = channels;
         keep->cellSlot = m_cellSlot;
@@ -791,12 +791,13 @@ void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channels,
         o[i] = {r[i], g[i], b[i]};
 }
 
-void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,
-                              bool singleChannel) const {
+void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& y0,
+                              const std::vector<Eigen::MatrixXf>& x, bool singleChannel) const {
     const int f = m_fieldSize;
     const bool exchange = m_settings.depth > 0;
     const std::size_t cells = m_cellSlot.size();
     result.coefficients.resize(cells * 3);
+    result.directCoefficients.resize(cells * 3);
     result.incomingFields.resize(cells * 12);
     for (std::size_t cell = 0; cell < cells; ++cell) {
         const auto [gi, j] = m_cellSlot[cell];
@@ -805,6 +806,7 @@ void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::Matrix
         for (int c = 0; c < 3; ++c) {
             const int col = (singleChannel ? 0 : c) * m + j;
             result.coefficients[cell * 3 + c] = x[gi].col(col).head(g.k);
+            result.directCoefficients[cell * 3 + c] = y0[gi].col(col).head(g.k);
             if (!exchange)
                 continue;
             for (int s = 0; s < 4; ++s)

@@ -353,7 +353,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
     result.timings.reconstruct = msSince(start);
 
     if (keepState)
-        keepCellState(result, next.x, singleChannel);
+        keepCellState(result, next.y0, next.x, singleChannel);
     next.sentNorm2 = 0;
     if (exchange)
         for (int gi = 0; gi < groups; ++gi)

@@ -94,7 +94,22 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
             return Error{context + ".update_tolerance: expected a number in (0, 0.5]"};
         base.updateTolerance = t.get<double>();
     }
+    if (json.contains("probe_direct")) {
+        const Json& d = json["probe_direct"];
+        if (!d.is_string() || !probeDirectFromName(d.get<std::string>()))
+            return Error{context + ".probe_direct: expected \"exact\" or \"basis\""};
+        base.probeDirect = d.get<std::string>();
+    }
     return base;
+}
+
+Result<ProbeSettings> probeSettingsOf(const RelightSettings& settings) {
+    const auto direct = probeDirectFromName(settings.probeDirect);
+    if (!direct)
+        return Error{"unknown probe_direct \"" + settings.probeDirect + "\""};
+    ProbeSettings probes;
+    probes.direct = *direct;
+    return probes;
 }
 
 Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
@@ -292,15 +307,18 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     const Result<MrtSettings> mrtSettings = mrtSettingsOf(settings);
     if (settings.method == RelightMethod::Mrt && !mrtSettings)
         return Error{mrtSettings.error()};
+    const Result<ProbeSettings> probeSettings = probeSettingsOf(settings);
+    if (settings.method == RelightMethod::Mrt && !probeSettings)
+        return Error{probeSettings.error()};
 
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
     char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s",
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
                   settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance,
                   settings.bounceTolerance, settings.localUpdate ? 1 : 0,
-                  settings.updateTolerance, dir.c_str());
+                  settings.updateTolerance, settings.probeDirect.c_str(), dir.c_str());
     const std::string fullKey = layout + lightsKey(level.lights) + settingsText;
     if (state.last && state.lastKey == fullKey) {
         auto same = std::make_shared<LevelLighting>(*state.last);
@@ -751,7 +769,8 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                 std::swap(probes, spare);
             const bool build = !probes || probes.use_count() > 1;
             if (build) // a held set stays with its answer
-                probes = std::make_shared<LightProbes>(level, mesh, *state.cache, mrt);
+                probes = std::make_shared<LightProbes>(level, mesh, *state.cache, mrt,
+                                                       *probeSettings);
             probes->update(result, lighting->direct);
             lighting->probes = probes;
             lighting->stages["probes"] = msSince(t);

@@ -8,12 +8,29 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace mrt {
 
 /// Version of the probe precompute; bump it when the operators below change meaning.
 inline constexpr std::uint32_t kProbeOperatorVersion = 1;
+
+/// How a probe sees the light that its own cell's surfaces reflect of their direct light,
+/// rho e_d (the rest, the indirect light and what enters through the openings, always goes
+/// through the basis coefficients and the interface fields).
+enum class ProbeDirect {
+    /// S (rho . e_d) from every vertex of each lit cell: exact, but a product as deep as the
+    /// module's vertices (300 to 400) per lit cell and channel.
+    Exact,
+    /// S rho B_d w0, with w0 = B_d+ e_d the cell's projected direct light: what the basis
+    /// keeps of it, k deep (CEDEC's probes, which read basis coefficients only).
+    Basis,
+};
+
+/// "exact" / "basis", and back (nothing for another name).
+const char* probeDirectName(ProbeDirect direct);
+std::optional<ProbeDirect> probeDirectFromName(const std::string& name);
 
 /// Settings of the light probes of every module.
 struct ProbeSettings {
@@ -25,6 +42,8 @@ struct ProbeSettings {
     /// (in (0, 0.5)); between them the layers are evenly spaced. 0: 1 / (2 grid), a uniform
     /// lattice across cells. No probe lies on (or in) a wall, floor or ceiling.
     double inset = 0;
+    /// Not part of the precomputed operators (folded when LightProbes is built).
+    ProbeDirect direct = ProbeDirect::Exact;
 
     double insetFraction() const { return inset > 0 ? inset : 0.5 / grid; }
     /// Where lattice index i (0 .. grid - 1) lies along an axis of the cell, as a fraction.

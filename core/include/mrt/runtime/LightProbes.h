@@ -128,7 +128,8 @@ private:
 };
 
 /// Light `level` by MRT with `settings` (resolution, k, depth, basis, tolerance, cache
-/// folder; the method is ignored: probes follow MRT) and fill its probes. What a script's
+/// folder, probe_direct, which replaces probes.direct; the method is ignored: probes follow
+/// MRT) and fill its probes. What a script's
 /// probe expectation reads; an editor keeps LightProbes next to its MrtSolver instead.
 Result<std::shared_ptr<const LightProbes>> lightLevelProbes(const Level& level,
                                                             const RelightSettings& settings,

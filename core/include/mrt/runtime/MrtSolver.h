@@ -65,6 +65,9 @@ struct MrtResult {
     /// Final basis coefficients w of each cell, [cell * 3 + channel] (k of the cell's variant):
     /// its direct light plus all light it received, projected (what probes read).
     std::vector<Eigen::VectorXf> coefficients;
+    /// The part of `coefficients` that the cell's own direct light gives, w0 = B_d+ e_d (what
+    /// probes read when they see direct light through the basis, ProbeDirect::Basis).
+    std::vector<Eigen::VectorXf> directCoefficients;
     /// Final incoming light field coefficients, [(cell * 3 + channel) * 4 + local side]; empty
     /// where the side is a wall or nothing arrives (depth 0).
     std::vector<Eigen::VectorXf> incomingFields;
@@ -249,9 +252,10 @@ private:
     /// channels, values[0] into all three for one (grey).
     void writeIndirect(std::vector<Vec3>& out, int cell, int channels,
                        const float* const* values) const;
-    /// Fills result.coefficients and incomingFields from the groups' states x.
-    void keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& x,
-                       bool singleChannel) const;
+    /// Fills result.coefficients, directCoefficients and incomingFields from the groups'
+    /// states x and projected direct light y0.
+    void keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& y0,
+                       const std::vector<Eigen::MatrixXf>& x, bool singleChannel) const;
 
     /// The links leaving cell `a` of the grid, walked outwards up to `depth` cells.
     static std::vector<WorldLink> walkLinks(const LevelGrid& grid, int a, int depth);

@@ -2,6 +2,7 @@
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/level/Level.h"
+#include "mrt/precompute/ProbeOperators.h"
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/util/Result.h"
 
@@ -33,11 +34,14 @@ struct RelightSettings {
     /// bounce-loop state (MrtSolver::update); off: relight the whole level every time.
     bool localUpdate = true;
     double updateTolerance = 1e-4; ///< MRT: MrtSettings::updateTolerance
+    /// Light probes: how they see their cell's reflected direct light, "exact" or "basis"
+    /// (ProbeDirect in ProbeOperators.h: basis is 4-5x faster, and less accurate).
+    std::string probeDirect = "exact";
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
 /// Overlay the keys of `json` ("method", "resolution", "k", "depth", "carry", "basis",
-/// "tolerance", "bounce_tolerance", "local_update", "update_tolerance")
+/// "tolerance", "bounce_tolerance", "local_update", "update_tolerance", "probe_direct")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
@@ -45,6 +49,9 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
 
 /// The modular solver's settings of a relight; an error for an unknown basis name.
 Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings);
+/// The light probes' settings of a relight (defaults but for `direct`); an error for an
+/// unknown probe_direct name.
+Result<ProbeSettings> probeSettingsOf(const RelightSettings& settings);
 
 /// Vertex lighting of a level: what the renderer, scripts and probes read.
 struct LevelLighting {
