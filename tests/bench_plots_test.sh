@@ -47,4 +47,19 @@ for csv in "$dir"/*.csv; do
         else if (n != want) { print "FAIL: " file " row " NR " has " n " fields, the header " want; bad = 1 }
     } END { exit bad }' "$csv" || exit 1
 done
-echo "PASS: $levels error plots, $rows Pareto rows, every CSV row as wide as its header"
+# Every configuration measures its light probes against the reference: at the default
+# tessellation every row that exchanges light (depth > 0) has both probe errors, each a
+# number in (0, 0.5) (the quick run's are 0.04 to 0.36), and an update time.
+res=$(column "$dir/relight.csv" resolution)
+depth=$(column "$dir/relight.csv" depth)
+probed=$(awk -F, -v r="$res" -v d="$depth" \
+    -v c1="$(column "$dir/relight.csv" probe_rel_rmse)" -v c2="$(column "$dir/relight.csv" probe_ms)" \
+    -v c3="$(column "$dir/relight.csv" probe_basis_rel_rmse)" -v c4="$(column "$dir/relight.csv" probe_basis_ms)" '
+    NR > 1 && $r == 8 && $d > 0 {
+        if (!($c1 > 0 && $c1 < 0.5 && $c3 > 0 && $c3 < 0.5 && $c2 > 0 && $c4 > 0)) {
+            print "FAIL: relight.csv row " NR " probe columns: " $c1 ", " $c2 ", " $c3 ", " $c4 > "/dev/stderr"; bad = 1
+        }
+        ++n
+    } END { print n + 0; exit bad }' "$dir/relight.csv") || exit 1
+[ "$probed" -gt 0 ] || { echo "FAIL: no row with probe errors"; exit 1; }
+echo "PASS: $levels error plots, $rows Pareto rows, every CSV row as wide as its header, $probed rows with probe errors"

@@ -7,8 +7,10 @@
 
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/LightProbes.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/runtime/ProbeError.h"
 #include "mrt/runtime/Relighter.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
@@ -19,6 +21,7 @@
 #include "mrt/util/ParallelFor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -62,9 +65,17 @@ struct Prepared {
     std::unique_ptr<LevelMesh> mesh;
     std::vector<Vec3> direct;
     std::vector<Vec3> reference; ///< empty when not computed
+    /// With the reference: points scattered through the cells and the reference irradiance
+    /// there, what the light probes are checked against.
+    ProbeSamples probeSamples;
     double referenceMs = 0;
     double directMs = 0;
 };
+
+/// Probe samples per cell, and rays per axis of their reference gather (1 024 rays): the
+/// gather's own noise is then well under the probes' error (SampleLevels in
+/// probe_accuracy_test uses 20 points and 64^2 rays).
+constexpr int kProbePointsPerCell = 8, kProbeGatherRays = 32;
 
 Prepared prepare(const std::string& name, const Level& level, int resolution, bool reference) {
     Prepared p;
@@ -85,6 +96,12 @@ Prepared prepare(const std::string& name, const Level& level, int resolution, bo
         rs.tolerance = 1e-5;
         p.reference = solveReference(transfer, albedo, p.direct, rs).indirect;
         p.referenceMs = msSince(t);
+        std::vector<Vec3> radiosity(albedo.size());
+        for (std::size_t i = 0; i < albedo.size(); ++i)
+            radiosity[i] = albedo[i] * (p.direct[i] + p.reference[i]);
+        p.probeSamples = gatherProbeSamples(*p.mesh, scene, radiosity,
+                                            scatteredCellPoints(level, kProbePointsPerCell),
+                                            kProbeGatherRays);
     }
     return p;
 }
@@ -152,17 +169,25 @@ Level randomMaze(int w, int d, unsigned seed) {
     return level;
 }
 
+/// The light probes of one configuration (default grid) in one ProbeDirect mode.
+struct MeasuredProbes {
+    Spread update;    ///< LightProbes::update after the relight, ms
+    ProbeError error; ///< against the reference at the level's probe samples
+};
+
 /// One measured configuration of the runtime.
 struct Measured {
     Spread project, propagate, reconstruct, total;
     int iterations = 0;
     LightingError error;
+    bool hasError = false; ///< the level has a reference at this resolution
     MrtSolver::Work work;
     double buildMs = 0;
+    std::array<MeasuredProbes, 2> probes; ///< ProbeDirect::Exact, ::Basis (with the reference)
 };
 
 Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& settings,
-                 int repeats) {
+                 int repeats, int probeRepeats) {
     Measured m;
     auto t = Clock::now();
     const MrtSolver solver(p.level, *p.mesh, cache, settings);
@@ -193,8 +218,27 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     m.iterations = last.iterations;
     m.work = solver.work(last.iterations);
     m.work.project = last.projectFlops; // the columns with direct light, as run
-    if (!p.reference.empty())
+    if (!p.reference.empty()) {
         m.error = compareLighting(*p.mesh, last.indirect, p.reference);
+        m.hasError = true;
+        // The probes of the configuration, both ways of seeing the cell's direct light, from
+        // the last answer with the state probes read (what a level with objects keeps).
+        const MrtResult state = solver.relight(p.direct, false, true);
+        for (ProbeDirect direct : {ProbeDirect::Exact, ProbeDirect::Basis}) {
+            ProbeSettings ps;
+            ps.direct = direct;
+            LightProbes probes(p.level, *p.mesh, cache, settings, ps);
+            std::vector<double> ms;
+            for (int r = 0; r < probeRepeats + 1; ++r) {
+                probes.update(state, p.direct);
+                if (r > 0) // the first is a warm-up
+                    ms.push_back(probes.lastUpdateMs());
+            }
+            MeasuredProbes& out = m.probes[static_cast<int>(direct)];
+            out.update = spreadOf(ms);
+            out.error = compareProbes(probes, p.probeSamples);
+        }
+    }
     return m;
 }
 
@@ -339,6 +383,8 @@ int runBench(const BenchOptions& options) {
     const std::string dir = options.outDir;
     const std::string cacheDir = cacheDirectory(options.cache);
     const int repeats = options.repeats > 0 ? options.repeats : (quick ? 15 : 60);
+    // Probe updates per configuration: a quarter as many (each costs about a relight).
+    const int probeRepeats = std::max(1, repeats / 4);
     const std::vector<std::string> levelNames =
         quick ? std::vector<std::string>{"default", "cedec_scale"}
               : std::vector<std::string>{"default", "closed_room", "ring", "teaser",
@@ -366,7 +412,8 @@ int runBench(const BenchOptions& options) {
 
     Csv relight("level,resolution,basis,k,depth,carry,bounce_tolerance,iterations,project_ms,"
                 "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
-                "rel_max,mean_bias,gflops,fraction_of_peak,pareto");
+                "rel_max,mean_bias,gflops,fraction_of_peak,pareto,probe_rel_rmse,probe_ms,"
+                "probe_basis_rel_rmse,probe_basis_ms");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
     Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
                 "operator_bytes,state_bytes,project_ms,propagate_ms,reconstruct_ms,"
@@ -423,7 +470,8 @@ int runBench(const BenchOptions& options) {
                 s.carry = carry;
                 s.tolerance = tolerance;
                 rows.push_back({name, resolution, k, depth, carry, basisTypeName(basis),
-                                tolerance, measure(p, cache, s, repeats), isDefault});
+                                tolerance, measure(p, cache, s, repeats, probeRepeats),
+                                isDefault});
                 tick();
             };
             if (full) {
@@ -476,13 +524,18 @@ int runBench(const BenchOptions& options) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
         const double gflops = r.m.work.flops() / (r.m.total.median / 1000) / 1e9;
+        // Without a reference (the largest levels at the finest tessellation) the error
+        // fields are empty, not zero.
+        auto error = [&](double v) { return r.m.hasError ? fmt(v) : std::string(); };
+        const MeasuredProbes &exact = r.m.probes[0], &basis = r.m.probes[1];
         relight.row(r.level, r.resolution, r.basis, r.k, r.depth, r.carry ? 1 : 0,
                     fmt(r.tolerance),
                     r.m.iterations, fmt(r.m.project.median), fmt(r.m.propagate.median),
                     fmt(r.m.reconstruct.median), fmt(r.m.total.median), fmt(r.m.total.p10),
-                    fmt(r.m.total.p90), fmt(r.m.error.relRmse), fmt(r.m.error.relMax),
-                    fmt(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
-                    pareto[i] ? 1 : 0);
+                    fmt(r.m.total.p90), error(r.m.error.relRmse), error(r.m.error.relMax),
+                    error(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
+                    pareto[i] ? 1 : 0, error(exact.error.relRmse), error(exact.update.median),
+                    error(basis.error.relRmse), error(basis.update.median));
     }
 
     // Scaling with level size, default settings.
@@ -496,7 +549,7 @@ int runBench(const BenchOptions& options) {
         const Prepared p = prepare("maze", maze, kDefaultResolution, false);
         MrtSettings s;
         const Measured m = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s,
-                                   side >= 32 ? repeats / 3 + 1 : repeats);
+                                   side >= 32 ? repeats / 3 + 1 : repeats, 0);
         const double state =
             static_cast<double>(p.mesh->vertices().size()) * 3 * (8 + 4 + 4 + 8);
         auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
@@ -721,9 +774,14 @@ int runBench(const BenchOptions& options) {
        << " GB/s streaming read. Timings are medians of " << repeats
        << " relights (p10-p90 in the CSV); errors are against the reference solve.\n\n";
     md << "## Default settings (hybrid, k 16, depth 2, bounce tolerance 1e-3)\n\n";
+    md << "Probes: the default grid (4, 64 per cell) against the reference irradiance at "
+       << kProbePointsPerCell << " scattered points per cell facing six ways; \"exact\" and "
+          "\"basis\" are the two ways they see their cell's direct light (probe_direct).\n\n";
     md << "| level | res | vertices | relight ms | project | propagate | reconstruct | "
-          "iterations | rel_rmse | mean_bias | reference ms | speed-up | GFLOP/s |\n";
-    md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+          "iterations | rel_rmse | mean_bias | reference ms | speed-up | GFLOP/s | "
+          "probe rel_rmse exact / basis | probe update ms exact / basis |\n";
+    md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+          "| --- |\n";
     for (const std::string& name : levelNames)
         for (const Row& r : rows)
             if (r.level == name && r.isDefault) {
@@ -731,10 +789,19 @@ int runBench(const BenchOptions& options) {
                 md << "| " << name << " | " << r.resolution << " | " << vertices << " | "
                    << fmt(r.m.total.median) << " | " << fmt(r.m.project.median) << " | "
                    << fmt(r.m.propagate.median) << " | " << fmt(r.m.reconstruct.median) << " | "
-                   << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
-                   << fmt(r.m.error.meanBias) << " | " << (refMs > 0 ? fmt(refMs) : "-")
+                   << r.m.iterations << " | "
+                   << (r.m.hasError ? fmt(r.m.error.relRmse) : "-") << " | "
+                   << (r.m.hasError ? fmt(r.m.error.meanBias) : "-") << " | "
+                   << (refMs > 0 ? fmt(refMs) : "-")
                    << " | " << (refMs > 0 ? fmt(refMs / r.m.total.median) + "x" : "-") << " | "
-                   << fmt(r.m.work.flops() / (r.m.total.median / 1000) / 1e9) << " |\n";
+                   << fmt(r.m.work.flops() / (r.m.total.median / 1000) / 1e9) << " | ";
+                if (r.m.hasError)
+                    md << fmt(r.m.probes[0].error.relRmse) << " / "
+                       << fmt(r.m.probes[1].error.relRmse) << " | "
+                       << fmt(r.m.probes[0].update.median) << " / "
+                       << fmt(r.m.probes[1].update.median) << " |\n";
+                else
+                    md << "- | - |\n";
             }
     md << "\n## Depth, with and without carry (hybrid, k 16, resolution 8)\n\n"
        << "Without carry, light still travelling after `depth` cells is dropped (CEDEC's "
