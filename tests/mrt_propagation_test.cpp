@@ -303,3 +303,38 @@ TEST(MrtPropagation, SameInputSameOutputBitForBit) {
     for (std::size_t i = 0; i < a.indirect.size(); ++i)
         ASSERT_EQ(a.indirect[i], b.indirect[i]) << i;
 }
+
+TEST(MrtPropagation, TheTailBringsAnEarlyStopCloserToTheConvergedAnswer) {
+    // Stopping the bounce loop early leaves the bounces it did not run; the tail estimates
+    // them from the last iteration's gain. Against the loop run to 1e-7, at resolution 4 on
+    // maze8 the tail is measured 5.2x closer at tolerance 1e-2 and 11x at 1e-3 (5 and 8
+    // iterations; the mean bias, the light still missing, falls more); asserted: 3x closer,
+    // and the iterations are the loop's own either way.
+    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
+    ASSERT_TRUE(level) << level.error();
+    const LevelMesh mesh(*level, kResolution);
+    RayScene scene(mesh);
+    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    auto relight = [&](double tolerance, bool tail) {
+        MrtSettings s = atDepth(2);
+        s.tolerance = tolerance;
+        s.maxIterations = 400;
+        s.tail = tail;
+        const MrtSolver solver(*level, mesh, sharedCache(), s);
+        return solver.relight(direct);
+    };
+    const MrtResult converged = relight(1e-7, false);
+    ASSERT_TRUE(converged.converged);
+    for (double tolerance : {1e-2, 1e-3}) {
+        const MrtResult plain = relight(tolerance, false), tailed = relight(tolerance, true);
+        EXPECT_EQ(plain.iterations, tailed.iterations);
+        const LightingError ePlain = compareLighting(mesh, plain.indirect, converged.indirect);
+        const LightingError eTail = compareLighting(mesh, tailed.indirect, converged.indirect);
+        std::printf("tolerance %.0e, %d iterations: %.2e of the converged answer without the "
+                    "tail (bias %+.2e), %.2e with it (bias %+.2e): %.1fx closer\n",
+                    tolerance, plain.iterations, ePlain.relRmse, ePlain.meanBias, eTail.relRmse,
+                    eTail.meanBias, ePlain.relRmse / eTail.relRmse);
+        EXPECT_LT(eTail.relRmse * 3, ePlain.relRmse) << "tolerance " << tolerance;
+        EXPECT_LT(std::abs(eTail.meanBias) * 3, std::abs(ePlain.meanBias)) << tolerance;
+    }
+}

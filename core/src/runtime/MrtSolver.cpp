@@ -24,6 +24,10 @@ namespace {
 constexpr std::size_t kPrefetchLinks = 4;
 /// The bounce loop's runs of cells within a slice (see relight()).
 constexpr int kLoopRun = 8;
+/// The bounce loop's tail is estimated only while the change shrinks by at least this
+/// ratio per iteration: closer to 1 the estimate rho / (1 - rho) of what is left grows
+/// without bound (relight() says more).
+constexpr double kTailMaxRatio = 0.9;
 
 double msSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -538,6 +542,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // no slice waits for another within an iteration, and what arrives is scratch.
     start = std::chrono::steady_clock::now();
     int now = 0;
+    // What the fields gained in the last iteration, per group (its rows of x), and the
+    // factor of it still to come when the loop stops (see below).
+    std::vector<Mat> gained(exchange ? groups : 0);
+    float tailFactor = 0;
     if (exchange) {
         const std::size_t tasks = m_cellTasks.size();
         // Per cell (flat index m_groupBase[g] + j): how much what arrives there changed in
@@ -546,6 +554,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // of worker threads (planTasks).
         std::vector<double> change2(static_cast<std::size_t>(m_groupBase.back())),
             norm2(change2.size());
+        for (int gi = 0; gi < groups; ++gi)
+            gained[gi].resize(f * m_groups[gi].openCount, x[gi].cols());
+        std::vector<double> changes; // per iteration: the squared change summed over cells
         // Iteration `round` (from 0) reads sent[round % 2] and writes the other buffer.
         auto iterateWith = [&]<int Channels>(int round, std::size_t ti) {
             const std::vector<Mat>& before = sent[round % 2];
@@ -612,6 +623,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     const auto landed = in.middleCols(c * n, n);
                     for (int i = 0; i < n; ++i) {
                         float* to = fields.col(i).data();
+                        float* gain = gained[t.group].col(column + i).data();
                         const float* from = landed.col(i).data();
                         int r = 0;
                         for (; r + 16 <= fs; r += 16) {
@@ -620,6 +632,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                             moved2[i] += d * d;
                             arrived2[i] += l * l;
                             lanes::store(to + r, l);
+                            lanes::store(gain + r, d);
                         }
                         if (r < fs) { // a field size that is not a multiple of 16
                             const int rest = fs - r;
@@ -628,6 +641,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                             moved2[i] += d * d;
                             arrived2[i] += l * l;
                             lanes::storeFirst(to + r, l, rest);
+                            lanes::storeFirst(gain + r, d, rest);
                         }
                     }
                     auto out = after[t.group].middleCols(column, n);
@@ -660,6 +674,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 change += change2[cell];
                 norm += norm2[cell];
             }
+            changes.push_back(change);
             if (change <= m_settings.tolerance * m_settings.tolerance * norm)
                 return false;
             if (round + 1 == m_settings.maxIterations)
@@ -682,6 +697,18 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         }
         result.iterations = rounds;
         now = rounds % 2;
+        // The bounces the loop did not run. Each iteration adds one more bounce between
+        // modules, and once the slowest-decaying light dominates, what an iteration adds
+        // shrinks by a steady ratio rho: the rest of the series is rho / (1 - rho) times
+        // the last gain (the "ambient" estimate of progressive radiosity, here per field).
+        // Added to the fields before they are read, it takes the error of stopping early
+        // down tenfold on the sample levels (README, "The bounce loop's tail"). rho is the
+        // ratio of the last two changes, summed in cell order: the same on any thread count.
+        if (m_settings.tail && rounds >= 2 && changes[rounds - 2] > 0) {
+            const double rho = std::sqrt(changes[rounds - 1] / changes[rounds - 2]);
+            if (rho > 0 && rho < kTailMaxRatio)
+                tailFactor = static_cast<float>(rho / (1 - rho));
+        }
     }
     result.timings.propagate = msSince(start);
 
@@ -696,8 +723,10 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             auto xs = x[t.group].middleCols(b.column, b.count);
             auto out = e.middleCols(b.scratch, b.count);
             if (exchange) {
-                // w = w0 + J c, from the fields the loop ended with.
-                const auto fields = xs.bottomRows(f * g.openCount);
+                // w = w0 + J c, from the fields the loop ended with and their tail.
+                auto fields = xs.bottomRows(f * g.openCount);
+                if (tailFactor > 0)
+                    fields += tailFactor * gained[t.group].middleCols(b.column, b.count);
                 xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
                 small_product::addProduct(ch.receive, fields, xs.topRows(g.k));
                 small_product::setProduct(ch.reconstruct, xs, out);
@@ -719,6 +748,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     if (keepState)
         keepCellState(result, y0, x, singleChannel);
     if (keep) {
+        // What the cells send, with the same tail as the fields they received (linear in
+        // them: s = s0 + X c), so that update() starts from a consistent state.
+        if (tailFactor > 0)
+            for (int gi = 0; gi < groups; ++gi)
+                sent[now][gi] += tailFactor * (sent[now][gi] - sent[1 - now][gi]);
         keep->channels = channels;
         keep->cellSlot = m_cellSlot;
         keep->groupCells.clear();

@@ -36,6 +36,12 @@ struct MrtSettings {
     /// of itself compared with 1e-4 (10 iterations).
     double tolerance = 1e-3;
     int maxIterations = 100;
+    /// When the loop stops, add the bounces it did not run: the last iteration's gain times
+    /// rho / (1 - rho), rho the ratio of its last two changes (while rho < 0.9). It costs
+    /// nothing measurable and takes the error of stopping early down five- to tenfold on the
+    /// sample levels (maze16 at 1e-3: 6.7e-4 -> 7e-5 of the converged answer); off: the loop's
+    /// last iterate, as before.
+    bool tail = true;
     /// update(): a cell tells the cells its light reaches to update again once what it sends
     /// has changed by more than this, relative to the RMS of all sent fields. What is not
     /// told is the update's residual: at most this fraction of the sent light per cell.
