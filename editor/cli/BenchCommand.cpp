@@ -12,6 +12,7 @@
 #include "mrt/runtime/MrtSolver.h"
 #include "mrt/runtime/ProbeError.h"
 #include "mrt/runtime/Relighter.h"
+#include "mrt/transport/CellVisibility.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 #include "mrt/transport/ReferenceSolver.h"
@@ -64,6 +65,9 @@ struct Prepared {
     Level level;
     std::unique_ptr<LevelMesh> mesh;
     std::vector<Vec3> direct;
+    /// Per cell, 1 where a light can reach (cellsLitBy): what the direct-light stage hands the
+    /// solver in the Relighter, so that cells no light reaches are not read.
+    std::vector<std::uint8_t> litCells;
     std::vector<Vec3> reference; ///< empty when not computed
     /// With the reference: points scattered through the cells and the reference irradiance
     /// there, what the light probes are checked against.
@@ -86,6 +90,11 @@ Prepared prepare(const std::string& name, const Level& level, int resolution, bo
     auto t = Clock::now();
     p.direct = computeDirectIrradiance(*p.mesh, scene, level.lights);
     p.directMs = msSince(t);
+    const CellVisibility visibility(p.mesh->grid());
+    p.litCells.assign(level.cells.size(), 0);
+    for (const Light& light : level.lights)
+        for (int c : cellsLitBy(light, p.mesh->grid(), visibility, level.cellSize))
+            p.litCells[static_cast<std::size_t>(c)] = 1;
     if (reference) {
         t = Clock::now();
         TransferMatrix transfer(*p.mesh, scene);
@@ -197,9 +206,10 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     for (int r = 0; r < repeats + 1; ++r) {
         t = Clock::now();
         // What a relight needs when there are no dynamic objects: no state kept for probes.
-        // The last answer's vertex vector is reused, as the Relighter lends it.
-        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty(), nullptr,
-                                          std::move(last.indirect));
+        // As in the Relighter, the last answer's vertex vector is reused and the cells no
+        // light reaches are known to be dark.
+        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty(),
+                                          &p.litCells, std::move(last.indirect));
         const double ms = msSince(t);
         if (r == 0) { // warm-up
             last = std::move(result);
@@ -223,7 +233,7 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
         m.hasError = true;
         // The probes of the configuration, both ways of seeing the cell's direct light, from
         // the last answer with the state probes read (what a level with objects keeps).
-        const MrtResult state = solver.relight(p.direct, false, true);
+        const MrtResult state = solver.relight(p.direct, false, true, &p.litCells);
         for (ProbeDirect direct : {ProbeDirect::Exact, ProbeDirect::Basis}) {
             ProbeSettings ps;
             ps.direct = direct;
@@ -393,7 +403,8 @@ int runBench(const BenchOptions& options) {
                                       : std::vector<int>{1, 2, 4, 8, 16, 22, 32, 64};
     const std::vector<int> depths = quick ? std::vector<int>{0, 2} : std::vector<int>{0, 1, 2, 3};
     const std::vector<int> resolutions = quick ? std::vector<int>{4, 8} : std::vector<int>{4, 6, 8, 12};
-    const std::vector<double> tolerances = {1e-2, 1e-3, 1e-4};
+    // Bounce tolerances, each with the loop's tail estimate (the default) and without it.
+    const std::vector<double> tolerances = {1e-2, 3e-3, 1e-3, 1e-4};
     const std::vector<int> scaleSides = quick ? std::vector<int>{1, 2, 4, 8, 16, 32}
                                               : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
     const std::vector<int> sampleCounts = quick ? std::vector<int>{630, 2520}
@@ -403,7 +414,7 @@ int runBench(const BenchOptions& options) {
     // precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             depths.size() + resolutions.size() +
-                                                            tolerances.size()) +
+                                                            2 * tolerances.size()) +
                                        scaleSides.size() + sampleCounts.size() +
                                        resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
@@ -413,7 +424,7 @@ int runBench(const BenchOptions& options) {
     Csv relight("level,resolution,basis,k,depth,carry,bounce_tolerance,iterations,project_ms,"
                 "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
                 "rel_max,mean_bias,gflops,fraction_of_peak,pareto,probe_rel_rmse,probe_ms,"
-                "probe_basis_rel_rmse,probe_basis_ms");
+                "probe_basis_rel_rmse,probe_basis_ms,tail");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
     Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
                 "operator_bytes,state_bytes,project_ms,propagate_ms,reconstruct_ms,"
@@ -430,6 +441,7 @@ int runBench(const BenchOptions& options) {
         std::string level;
         int resolution, k, depth;
         bool carry;
+        bool tail; ///< the bounce loop's tail estimate (MrtSettings::tail)
         std::string basis;
         double tolerance;
         Measured m;
@@ -462,14 +474,15 @@ int runBench(const BenchOptions& options) {
             refInfo[{name, resolution}] = {p.referenceMs, p.mesh->vertices().size()};
             ModuleCache& cache = cacheFor(resolution, level->cellSize);
             auto run = [&](BasisType basis, int k, int depth, double tolerance, bool carry,
-                           bool isDefault) {
+                           bool isDefault, bool tail = true) {
                 MrtSettings s;
                 s.basis = basis;
                 s.k = k;
                 s.depth = depth;
                 s.carry = carry;
                 s.tolerance = tolerance;
-                rows.push_back({name, resolution, k, depth, carry, basisTypeName(basis),
+                s.tail = tail;
+                rows.push_back({name, resolution, k, depth, carry, tail, basisTypeName(basis),
                                 tolerance, measure(p, cache, s, repeats, probeRepeats),
                                 isDefault});
                 tick();
@@ -483,7 +496,8 @@ int runBench(const BenchOptions& options) {
                 for (int depth : depths)
                     run(BasisType::Hybrid, 16, depth, 1e-3, false, false);
                 for (double tol : tolerances)
-                    run(BasisType::Hybrid, 16, 2, tol, true, false);
+                    for (bool tail : {true, false})
+                        run(BasisType::Hybrid, 16, 2, tol, true, false, tail);
             }
             run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
         }
@@ -506,7 +520,7 @@ int runBench(const BenchOptions& options) {
         pareto[i] = !dominated;
     }
     // The front on its own, per level in order of time, for the plots to draw as one line.
-    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance");
+    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance,tail");
     {
         std::vector<std::size_t> front;
         for (std::size_t i = 0; i < rows.size(); ++i)
@@ -519,7 +533,7 @@ int runBench(const BenchOptions& options) {
         for (std::size_t i : front)
             paretoCsv.row(rows[i].level, fmt(rows[i].m.total.median), fmt(rows[i].m.error.relRmse),
                           rows[i].basis, rows[i].k, rows[i].depth, rows[i].carry ? 1 : 0,
-                          fmt(rows[i].tolerance));
+                          fmt(rows[i].tolerance), rows[i].tail ? 1 : 0);
     }
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -535,7 +549,7 @@ int runBench(const BenchOptions& options) {
                     fmt(r.m.total.p90), error(r.m.error.relRmse), error(r.m.error.relMax),
                     error(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
                     pareto[i] ? 1 : 0, error(exact.error.relRmse), error(exact.update.median),
-                    error(basis.error.relRmse), error(basis.update.median));
+                    error(basis.error.relRmse), error(basis.update.median), r.tail ? 1 : 0);
     }
 
     // Scaling with level size, default settings.
@@ -813,18 +827,37 @@ int runBench(const BenchOptions& options) {
         for (int carry : {0, 1})
             for (const Row& r : rows)
                 if (r.level == name && r.resolution == kDefaultResolution && r.basis == "hybrid" &&
-                    r.k == 16 && r.tolerance == 1e-3 && r.carry == (carry == 1) &&
+                    r.k == 16 && r.tolerance == 1e-3 && r.tail && r.carry == (carry == 1) &&
                     shown.insert({name, r.depth, r.carry}).second)
                     md << "| " << name << " | " << r.depth << " | " << (r.carry ? "on" : "off")
                        << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
                        << " | " << r.m.iterations << " | " << fmt(r.m.total.median) << " |\n";
-    md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
-    md << "| level | basis | k | depth | carry | relight ms | rel_rmse |\n"
+    md << "\n## Bounce tolerance, with and without the tail (hybrid, k 16, depth 2, resolution "
+          "8)\n\n"
+       << "The tail adds the bounces the loop did not run, estimated from its last two "
+          "iterations (MrtSettings::tail, on by default).\n\n"
+       << "| level | bounce tolerance | tail | iterations | rel_rmse | mean_bias | relight ms |\n"
        << "| --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& name : levelNames)
+        for (double tol : tolerances)
+            for (bool tail : {true, false})
+                for (const Row& r : rows)
+                    if (r.level == name && r.resolution == kDefaultResolution && !r.isDefault &&
+                        r.basis == "hybrid" && r.k == 16 && r.depth == 2 && r.carry &&
+                        r.tolerance == tol && r.tail == tail) {
+                        md << "| " << name << " | " << fmt(tol) << " | " << (tail ? "on" : "off")
+                           << " | " << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
+                           << fmt(r.m.error.meanBias) << " | " << fmt(r.m.total.median) << " |\n";
+                        break;
+                    }
+    md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
+    md << "| level | basis | k | depth | carry | bounce tolerance | tail | relight ms | rel_rmse |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (pareto[i])
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
+               << fmt(rows[i].tolerance) << " | " << (rows[i].tail ? "on" : "off") << " | "
                << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Full relight against level size (random perfect mazes, default settings)\n\n"
        << "Stage throughput in GFLOP/s (the projection counts only the columns with direct "

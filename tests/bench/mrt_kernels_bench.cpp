@@ -6,6 +6,7 @@
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/transport/CellVisibility.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
 
@@ -24,6 +25,7 @@ struct Scene {
     std::unique_ptr<LevelMesh> mesh;
     std::unique_ptr<RayScene> rays;
     std::vector<Vec3> direct;
+    std::vector<std::uint8_t> litCells; ///< cells a light can reach, as the Relighter passes
     std::unique_ptr<ModuleCache> cache;
 };
 
@@ -41,6 +43,11 @@ Scene& sceneFor(const std::string& name) {
         s->mesh = std::make_unique<LevelMesh>(s->level, kDefaultResolution);
         s->rays = std::make_unique<RayScene>(*s->mesh);
         s->direct = computeDirectIrradiance(*s->mesh, *s->rays, s->level.lights);
+        const CellVisibility visibility(s->mesh->grid());
+        s->litCells.assign(s->level.cells.size(), 0);
+        for (const Light& light : s->level.lights)
+            for (int c : cellsLitBy(light, s->mesh->grid(), visibility, s->level.cellSize))
+                s->litCells[static_cast<std::size_t>(c)] = 1;
         PrecomputeSettings settings;
         settings.cellSize = s->level.cellSize;
         s->cache = std::make_unique<ModuleCache>(defaultCacheDirectory(), settings);
@@ -59,10 +66,11 @@ void relight(benchmark::State& state, const std::string& name, int depth, int k)
     std::vector<Vec3> storage;
     for (auto _ : state) {
         // A full relight as the simulation plan runs it for a level without dynamic objects
-        // (the sample levels have none): three channels, no state kept for probes, and the
-        // last answer's vertex vector reused, as the Relighter lends it (a new one each time
-        // timed its page faults: 0.3-0.4 ms of maze16's relight).
-        MrtResult r = solver.relight(s.direct, false, !s.level.objects.empty(), nullptr,
+        // (the sample levels have none): three channels, no state kept for probes, the cells
+        // no light reaches known to be dark, and the last answer's vertex vector reused, as
+        // the Relighter lends it (a new one each time timed its page faults: 0.3-0.4 ms of
+        // maze16's relight).
+        MrtResult r = solver.relight(s.direct, false, !s.level.objects.empty(), &s.litCells,
                                      std::move(storage));
         benchmark::DoNotOptimize(r.indirect.data());
         storage = std::move(r.indirect);
