@@ -138,6 +138,7 @@ Eigen::VectorXd fieldsAfter(const Level& level, const LevelMesh& mesh,
     MrtSettings s = mrtSettings(depth);
     s.tolerance = 0;
     s.maxIterations = iterations;
+    s.tail = false; // the loop's own iterates, not their estimated limit
     const MrtResult r = MrtSolver(level, mesh, cacheFor(mesh.resolution()), s).relight(direct);
     std::vector<float> all;
     for (const Eigen::VectorXf& f : r.incomingFields)
@@ -233,9 +234,9 @@ TEST(StabilityNumerics, HighAlbedoClosedRoomReferenceStaysAccurate) {
 
 // At rho = 0.99 the bounce loop between the two dead ends contracts by ~0.95 per iteration
 // (HighAlbedoBounceLoopContractionIsMeasured): it needs ~80 of the default 100 iterations, and
-// the stopping test (change <= tolerance * norm) leaves an error of about 20 x the tolerance,
-// 2 %. Measured: 1.6 % short of rho / (1 - rho) (4 % before the field basis held the uniform
-// field).
+// the stopping test (change <= tolerance * norm) leaves an error of about 20 x the tolerance:
+// the loop alone ended 1.6 % short of rho / (1 - rho) (4 % before the field basis held the
+// uniform field). The loop's tail (MrtSettings::tail) adds that rest: measured 0.06 % over.
 TEST(StabilityNumerics, HighAlbedoClosedRoomMrtBounceSeriesConverges) {
     const Level level = test::closedRoom(0.99);
     const test::Solved ref = test::solveLevel(level, kResolution, 1e-10);
@@ -248,8 +249,8 @@ TEST(StabilityNumerics, HighAlbedoClosedRoomMrtBounceSeriesConverges) {
                     depth, lit.result.iterations, lit.result.converged ? 1 : 0,
                     p.indirect / p.direct, e.relRmse, e.meanBias);
         EXPECT_TRUE(lit.result.converged) << "depth " << depth;
-        EXPECT_NEAR(p.indirect / p.direct, 99.0, 0.03 * 99.0) << "depth " << depth;
-        EXPECT_LT(std::abs(e.meanBias), 0.03) << "depth " << depth;
+        EXPECT_NEAR(p.indirect / p.direct, 99.0, 0.01 * 99.0) << "depth " << depth;
+        EXPECT_LT(std::abs(e.meanBias), 0.01) << "depth " << depth;
     }
 }
 

@@ -26,8 +26,8 @@ constexpr std::size_t kPrefetchLinks = 4;
 constexpr int kLoopRun = 8;
 /// The bounce loop's tail is estimated only while the change shrinks by at least this
 /// ratio per iteration: closer to 1 the estimate rho / (1 - rho) of what is left grows
-/// without bound (relight() says more).
-constexpr double kTailMaxRatio = 0.9;
+/// without bound (relight() says more). A sealed room of albedo 0.99 contracts by 0.95.
+constexpr double kTailMaxRatio = 0.99;
 
 double msSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
