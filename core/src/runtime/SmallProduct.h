@@ -74,9 +74,13 @@ void rowBlock(const float* a, Eigen::Index lda, int inner, const float* b, Eigen
         columns<R, 1, Masked, Add>(a, lda, inner, b + j * ldb, ldb, out + j * ldo, ldo, last);
 }
 
+/// Depth of one pass over a row block: 64 rows x 128 floats of A is 32 KB, which stays in
+/// L1 while every column group reads it.
+constexpr int kInnerBlock = 128;
+
 template <bool Add>
-void product(const float* a, Eigen::Index lda, Eigen::Index rows, int inner, const float* b,
-             Eigen::Index ldb, float* out, Eigen::Index ldo, Eigen::Index cols) {
+void rowBlocks(const float* a, Eigen::Index lda, Eigen::Index rows, int inner, const float* b,
+               Eigen::Index ldb, float* out, Eigen::Index ldo, Eigen::Index cols) {
     for (Eigen::Index top = 0; top < rows; top += 64) {
         const Eigen::Index height = std::min<Eigen::Index>(64, rows - top);
         const int vectors = static_cast<int>((height + 15) / 16);
@@ -96,6 +100,24 @@ void product(const float* a, Eigen::Index lda, Eigen::Index rows, int inner, con
             run(std::false_type{});
         else
             run(std::true_type{});
+    }
+}
+
+/// A deep product (the projections: a module's vertices deep) goes in passes of
+/// kInnerBlock: every column group of a pass then reads A's rows from L1 rather than L2.
+template <bool Add>
+void product(const float* a, Eigen::Index lda, Eigen::Index rows, int inner, const float* b,
+             Eigen::Index ldb, float* out, Eigen::Index ldo, Eigen::Index cols) {
+    if (inner <= kInnerBlock + kInnerBlock / 2) {
+        rowBlocks<Add>(a, lda, rows, inner, b, ldb, out, ldo, cols);
+        return;
+    }
+    for (int top = 0; top < inner; top += kInnerBlock) {
+        const int depth = std::min(kInnerBlock, inner - top);
+        if (top == 0)
+            rowBlocks<Add>(a, lda, rows, depth, b, ldb, out, ldo, cols);
+        else
+            rowBlocks<true>(a + top * lda, lda, rows, depth, b + top, ldb, out, ldo, cols);
     }
 }
 
