@@ -542,10 +542,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // no slice waits for another within an iteration, and what arrives is scratch.
     start = std::chrono::steady_clock::now();
     int now = 0;
-    // What the fields gained in the last iteration, per group (its rows of x), and the
-    // factor of it still to come when the loop stops (see below).
-    std::vector<Mat> gained(exchange ? groups : 0);
+    // The fields a cell received live in two buffers that the iterations write in turn: x's
+    // bottom rows (odd iterations) and `otherFields` (even ones), so that when the loop stops
+    // the last two iterates are both there for the tail (see below) at no extra traffic.
+    // tailFactor: the factor of the last gain still to come.
+    std::vector<Mat> otherFields(exchange ? groups : 0);
     float tailFactor = 0;
+    bool lastInX = true; // which buffer the last iteration wrote (x while none ran)
     if (exchange) {
         const std::size_t tasks = m_cellTasks.size();
         // Per cell (flat index m_groupBase[g] + j): how much what arrives there changed in
@@ -555,7 +558,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         std::vector<double> change2(static_cast<std::size_t>(m_groupBase.back())),
             norm2(change2.size());
         for (int gi = 0; gi < groups; ++gi)
-            gained[gi].resize(f * m_groups[gi].openCount, x[gi].cols());
+            otherFields[gi].resize(f * m_groups[gi].openCount, x[gi].cols());
         std::vector<double> changes; // per iteration: the squared change summed over cells
         // Iteration `round` (from 0) reads sent[round % 2] and writes the other buffer.
         auto iterateWith = [&]<int Channels>(int round, std::size_t ti) {
@@ -617,31 +620,38 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 // are summed per cell, over its channels, in one pass (lane sums, reduced once
                 // per cell: the order is the cell's own, however the level is sliced).
                 lanes::Lanes16 moved2[kLoopRun] = {}, arrived2[kLoopRun] = {};
+                // This iteration's fields go into one buffer, the last iteration's are read
+                // from the other (x's start at zero: nothing has arrived before the first).
+                using Fields = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
+                Mat& xs = x[t.group];
+                Mat& other = otherFields[t.group];
+                const bool intoX = round % 2 == 1;
                 for (int c = 0; c < Channels; ++c) {
                     const int column = c * m + t.begin + first;
-                    auto fields = x[t.group].middleCols(column, n).bottomRows(fs);
+                    Fields inX(xs.col(column).data() + g.k, fs, n, Eigen::OuterStride<>(xs.rows()));
+                    Fields inOther(other.col(column).data(), fs, n, Eigen::OuterStride<>(fs));
+                    Fields& fields = intoX ? inX : inOther;
+                    const Fields& previous = intoX ? inOther : inX;
                     const auto landed = in.middleCols(c * n, n);
                     for (int i = 0; i < n; ++i) {
                         float* to = fields.col(i).data();
-                        float* gain = gained[t.group].col(column + i).data();
+                        const float* was = previous.col(i).data();
                         const float* from = landed.col(i).data();
                         int r = 0;
                         for (; r + 16 <= fs; r += 16) {
                             const lanes::Lanes16 l = lanes::load(from + r);
-                            const lanes::Lanes16 d = l - lanes::load(to + r);
+                            const lanes::Lanes16 d = l - lanes::load(was + r);
                             moved2[i] += d * d;
                             arrived2[i] += l * l;
                             lanes::store(to + r, l);
-                            lanes::store(gain + r, d);
                         }
                         if (r < fs) { // a field size that is not a multiple of 16
                             const int rest = fs - r;
                             const lanes::Lanes16 l = lanes::loadFirst(from + r, rest);
-                            const lanes::Lanes16 d = l - lanes::loadFirst(to + r, rest);
+                            const lanes::Lanes16 d = l - lanes::loadFirst(was + r, rest);
                             moved2[i] += d * d;
                             arrived2[i] += l * l;
                             lanes::storeFirst(to + r, l, rest);
-                            lanes::storeFirst(gain + r, d, rest);
                         }
                     }
                     auto out = after[t.group].middleCols(column, n);
@@ -697,6 +707,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         }
         result.iterations = rounds;
         now = rounds % 2;
+        lastInX = rounds == 0 || (rounds - 1) % 2 == 1;
         // The bounces the loop did not run. Each iteration adds one more bounce between
         // modules, and once the slowest-decaying light dominates, what an iteration adds
         // shrinks by a steady ratio rho: the rest of the series is rho / (1 - rho) times
@@ -723,10 +734,14 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             auto xs = x[t.group].middleCols(b.column, b.count);
             auto out = e.middleCols(b.scratch, b.count);
             if (exchange) {
-                // w = w0 + J c, from the fields the loop ended with and their tail.
+                // w = w0 + J c, from the fields the loop ended with and their tail: the last
+                // iterate plus tailFactor times its gain over the one before (into x).
                 auto fields = xs.bottomRows(f * g.openCount);
-                if (tailFactor > 0)
-                    fields += tailFactor * gained[t.group].middleCols(b.column, b.count);
+                const auto other = otherFields[t.group].middleCols(b.column, b.count);
+                if (lastInX && tailFactor > 0)
+                    fields += tailFactor * (fields - other);
+                else if (!lastInX)
+                    fields = (1 + tailFactor) * other - tailFactor * fields;
                 xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
                 small_product::addProduct(ch.receive, fields, xs.topRows(g.k));
                 small_product::setProduct(ch.reconstruct, xs, out);
