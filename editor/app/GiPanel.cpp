@@ -48,7 +48,7 @@ void GiPanel::draw(EditorApp& app) {
     // Light probes (dynamic objects): their cell's reflected direct light from every vertex,
     // or through the basis (4-5x faster, less accurate: README, Light probes).
     int probeDirect = s.probeDirect == "basis" ? 1 : 0;
-    if (ImGui::Combo("probes' direct light", &probeDirect, "exact\0basis\0"))
+    if (ImGui::Combo("probe direct", &probeDirect, "exact\0basis\0"))
         setSetting(app, "probe_direct", probeDirect == 1 ? "basis" : "exact");
     float logTol = float(std::log10(s.tolerance));
     if (ImGui::SliderFloat("log10 tolerance", &logTol, -8.0f, -1.0f, "%.1f"))
