@@ -1,5 +1,5 @@
 set datafile separator ','
-set terminal pngcairo size 900,600
+set terminal pngcairo size 900,600 noenhanced
 set key outside
 set logscale xy
 set grid

@@ -46,7 +46,7 @@ void GiPanel::draw(EditorApp& app) {
     if (ImGui::Combo("basis", &basis, "hybrid\0direct\0indirect\0"))
         setSetting(app, "basis", basis == 1 ? "direct" : (basis == 2 ? "indirect" : "hybrid"));
     // Light probes (dynamic objects): their cell's reflected direct light from every vertex,
-    // or through the basis (4-5x faster, less accurate: README, Light probes).
+    // or through the basis (2-4x faster, less accurate: README, Light probes).
     int probeDirect = s.probeDirect == "basis" ? 1 : 0;
     if (ImGui::Combo("probe direct", &probeDirect, "exact\0basis\0"))
         setSetting(app, "probe_direct", probeDirect == 1 ? "basis" : "exact");

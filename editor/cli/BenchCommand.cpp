@@ -906,8 +906,10 @@ int runBench(const BenchOptions& options) {
 
     // Plots, drawn by gnuplot from the CSV when it is installed.
     std::ostringstream gp;
-    gp << "set datafile separator ','\nset terminal pngcairo size 900,600\nset key outside\n"
-          "set logscale xy\nset grid\n";
+    // noenhanced: level and column names hold underscores, which enhanced text would set as
+    // subscripts ("cedec_scale" came out as "cedecscale" with a lowered s).
+    gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\n"
+          "set key outside\nset logscale xy\nset grid\n";
     // Columns by name (Csv::column): the relight plots had drawn reconstruct_ms against
     // total_p90_ms, and no Pareto front, after columns were added to relight.csv.
     auto rc = [&](const char* name) { return relight.column(name); };

@@ -38,9 +38,9 @@ struct MrtSettings {
     int maxIterations = 100;
     /// When the loop stops, add the bounces it did not run: the last iteration's gain times
     /// rho / (1 - rho), rho the ratio of its last two changes (while rho < 0.99). It takes the
-    /// error of stopping early down five- to tenfold on the sample levels (maze16 at 1e-3:
-    /// 6.7e-4 -> 7e-5 of the converged answer) for about 1 % of a relight; off: the loop's
-    /// last iterate, as before.
+    /// error of stopping early down 5-20x on the sample levels (maze16 at 1e-3: 6.7e-4 ->
+    /// 7e-5 of the converged answer) for about 1 % of a relight; off: the loop's last
+    /// iterate, as before.
     bool tail = true;
     /// update(): a cell tells the cells its light reaches to update again once what it sends
     /// has changed by more than this, relative to the RMS of all sent fields. What is not

@@ -35,7 +35,7 @@ struct RelightSettings {
     bool localUpdate = true;
     double updateTolerance = 1e-4; ///< MRT: MrtSettings::updateTolerance
     /// Light probes: how they see their cell's reflected direct light, "exact" or "basis"
-    /// (ProbeDirect in ProbeOperators.h: basis is 4-5x faster, and less accurate).
+    /// (ProbeDirect in ProbeOperators.h: basis is 2-4x faster, and less accurate).
     std::string probeDirect = "exact";
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
