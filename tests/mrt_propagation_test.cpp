@@ -338,3 +338,28 @@ TEST(MrtPropagation, TheTailBringsAnEarlyStopCloserToTheConvergedAnswer) {
         EXPECT_LT(std::abs(eTail.meanBias) * 3, std::abs(ePlain.meanBias)) << tolerance;
     }
 }
+
+TEST(MrtPropagation, StreamingStoresWriteTheSameAnswer) {
+    // Large answers are written with streaming stores (MrtSettings::streamFromBytes): every
+    // value must be the one a plain store writes, whatever a cell's alignment. At resolution
+    // 4 a face has 25 vertices, so modules have odd vertex counts and cells start on odd and
+    // even vertices alike.
+    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
+    ASSERT_TRUE(level) << level.error();
+    const LevelMesh mesh(*level, kResolution);
+    RayScene scene(mesh);
+    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    int oddStarts = 0;
+    for (std::size_t c = 0; c < level->cells.size(); ++c)
+        oddStarts += mesh.cellFirstVertex(static_cast<int>(c)) % 2;
+    ASSERT_GT(oddStarts, 0);
+    ASSERT_LT(oddStarts, static_cast<int>(level->cells.size()));
+    MrtSettings plain = atDepth(2), streamed = atDepth(2);
+    streamed.streamFromBytes = 0;
+    ASSERT_GT(plain.streamFromBytes, direct.size() * sizeof(Vec3)); // maze8 is below it
+    const MrtResult a = MrtSolver(*level, mesh, sharedCache(), plain).relight(direct);
+    const MrtResult b = MrtSolver(*level, mesh, sharedCache(), streamed).relight(direct);
+    ASSERT_EQ(a.indirect.size(), b.indirect.size());
+    for (std::size_t i = 0; i < a.indirect.size(); ++i)
+        ASSERT_EQ(a.indirect[i], b.indirect[i]) << "vertex " << i;
+}

@@ -11,10 +11,14 @@
 #include <chrono>
 #include <functional>
 #include <limits>
+#include <cstdint>
 #include <cstdlib>
 #include <map>
 #include <numeric>
 #include <tuple>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace mrt {
 
@@ -723,8 +727,11 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     }
     result.timings.propagate = msSince(start);
 
-    // Reconstruct indirect light: the module's own bounces plus the light it received.
+    // Reconstruct indirect light: the module's own bounces plus the light it received. An
+    // answer larger than the caches is written past them: streaming stores do not read each
+    // line in before writing it (the write-allocate that doubles a store's traffic).
     start = std::chrono::steady_clock::now();
+    const bool stream = result.indirect.size() * sizeof(Vec3) >= m_settings.streamFromBytes;
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         // Column c * count + i of e: cell begin + i, channel c.
@@ -753,8 +760,12 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             const float* values[3];
             for (int c = 0; c < channels; ++c)
                 values[c] = e.col(c * t.count + i).data();
-            writeIndirect(result.indirect, g.cells[t.begin + i], channels, values);
+            writeIndirect(result.indirect, g.cells[t.begin + i], channels, values, stream);
         }
+#if defined(__SSE2__)
+        if (stream) // the streaming stores are seen by others only after a fence
+            _mm_sfence();
+#endif
     });
     result.timings.reconstruct = msSince(start);
 
@@ -832,12 +843,36 @@ int MrtSolver::gatherDirect(const std::vector<Vec3>& direct, int cell, int first
 }
 
 void MrtSolver::writeIndirect(std::vector<Vec3>& out, int cell, int channels,
-                              const float* const* values) const {
+                              const float* const* values, bool stream) const {
     Vec3* o = out.data() + m_mesh.cellFirstVertex(cell);
     const int n = m_mesh.cellVertexCount(cell);
     const float *r = values[0], *g = channels == 3 ? values[1] : r, *b = channels == 3 ? values[2] : r;
-    for (int i = 0; i < n; ++i)
+#if !defined(__SSE2__)
+    stream = false;
+#endif
+    if (!stream) {
+        for (int i = 0; i < n; ++i)
+            o[i] = {r[i], g[i], b[i]};
+        return;
+    }
+#if defined(__SSE2__)
+    // Two vertices are 48 bytes, three 16-byte halves: from a vertex on a 16-byte boundary,
+    // the pair goes out in three streaming stores. A vertex before the first boundary and
+    // one after the last pair are stored as usual.
+    int i = 0;
+    if (reinterpret_cast<std::uintptr_t>(o) % 16 != 0) {
+        o[0] = {r[0], g[0], b[0]};
+        i = 1;
+    }
+    for (; i + 1 < n; i += 2) {
+        double* d = &o[i].x;
+        _mm_stream_pd(d, _mm_set_pd(g[i], r[i]));
+        _mm_stream_pd(d + 2, _mm_set_pd(r[i + 1], b[i]));
+        _mm_stream_pd(d + 4, _mm_set_pd(b[i + 1], g[i + 1]));
+    }
+    if (i < n)
         o[i] = {r[i], g[i], b[i]};
+#endif
 }
 
 void MrtSolver::keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& y0,

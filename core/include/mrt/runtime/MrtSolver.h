@@ -42,6 +42,11 @@ struct MrtSettings {
     /// 7e-5 of the converged answer) for about 1 % of a relight; off: the loop's last
     /// iterate, as before.
     bool tail = true;
+    /// relight() writes an answer of at least this many bytes with streaming stores, past the
+    /// caches it would not fit in anyway; the values are the same. Measured minima of the
+    /// reconstruction: 4 096 modules (32 MB) 3.6-4.1 against 3.9-4.8 ms; 1 024 (8 MB) 0.84
+    /// against 0.70-0.74, where the answer stays in cache and streaming loses.
+    std::size_t streamFromBytes = std::size_t(16) << 20;
     /// update(): a cell tells the cells its light reaches to update again once what it sends
     /// has changed by more than this, relative to the RMS of all sent fields. What is not
     /// told is the update's residual: at most this fraction of the sent light per cell.
@@ -255,9 +260,9 @@ private:
     int gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,
                      float* const* out) const;
     /// Writes the indirect light of `cell`'s vertices into `out`: values[0..2] for three
-    /// channels, values[0] into all three for one (grey).
+    /// channels, values[0] into all three for one (grey); with `stream`, past the caches.
     void writeIndirect(std::vector<Vec3>& out, int cell, int channels,
-                       const float* const* values) const;
+                       const float* const* values, bool stream = false) const;
     /// Fills result.coefficients, directCoefficients and incomingFields from the groups'
     /// states x and projected direct light y0.
     void keepCellState(MrtResult& result, const std::vector<Eigen::MatrixXf>& y0,
