@@ -375,7 +375,8 @@ TEST(Relighter, AHeldAnswerKeepsItsProbesAndTheNextUpdatesTheOtherSet) {
 
 TEST(Relighter, ProbeDirectSettingChoosesHowProbesSeeDirectLight) {
     // "probe_direct" in a level's settings: read from JSON (a bad value names the key), and a
-    // change rebuilds the probes with the new mode, matching LightProbes built directly.
+    // change rebuilds the probes with the new mode (and not the solver), matching LightProbes
+    // built directly.
     auto parsed = relightSettingsFromJson(Json{{"probe_direct", "basis"}}, "level.json: settings",
                                           mrtSettings());
     ASSERT_TRUE(parsed) << parsed.error();
@@ -398,6 +399,7 @@ TEST(Relighter, ProbeDirectSettingChoosesHowProbesSeeDirectLight) {
     const auto exact = *live.relight(level, mrtSettings());
     const auto basis = *live.relight(level, *parsed);
     EXPECT_TRUE(basis->plan["probes_built"].get<bool>());
+    EXPECT_EQ(basis->plan["solver"], "reused"); // only the probes depend on the setting
     // The same as probes built on their own in basis mode, bit for bit (same products).
     const LevelMesh mesh(level, 4);
     ModuleCache cache(mrtSettings().cacheDir, PrecomputeSettings{4, level.cellSize});

@@ -719,7 +719,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // Added to the fields before they are read, it takes the error of stopping early
         // down tenfold on the sample levels (README, "The bounce loop's tail"). rho is the
         // ratio of the last two changes, summed in cell order: the same on any thread count.
-        if (m_settings.tail && rounds >= 2 && changes[rounds - 2] > 0) {
+        // Once the change is at float rounding (1e-6 of what arrived), there is no rest to
+        // estimate, only noise that the factor would multiply.
+        double arrived = 0;
+        for (double n2 : norm2)
+            arrived += n2;
+        const bool settled = changes.empty() || changes.back() <= 1e-12 * arrived;
+        if (m_settings.tail && rounds >= 2 && changes[rounds - 2] > 0 && !settled) {
             const double rho = std::sqrt(changes[rounds - 1] / changes[rounds - 2]);
             if (rho > 0 && rho < kTailMaxRatio)
                 tailFactor = static_cast<float>(rho / (1 - rho));
@@ -776,9 +782,13 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     if (keep) {
         // What the cells send, with the same tail as the fields they received (linear in
         // them: s = s0 + X c), so that update() starts from a consistent state.
+        // Only the columns the loop wrote: one channel's of three on the grey path.
         if (tailFactor > 0)
-            for (int gi = 0; gi < groups; ++gi)
-                sent[now][gi] += tailFactor * (sent[now][gi] - sent[1 - now][gi]);
+            for (int gi = 0; gi < groups; ++gi) {
+                const int cols = channels * static_cast<int>(m_groups[gi].cells.size());
+                auto last = sent[now][gi].leftCols(cols);
+                last += tailFactor * (last - sent[1 - now][gi].leftCols(cols));
+            }
         keep->channels = channels;
         keep->cellSlot = m_cellSlot;
         keep->groupCells.clear();

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 namespace mrt {
 
@@ -47,7 +48,10 @@ ProbeError compareProbes(const LightProbes& probes, const ProbeSamples& samples)
     double sq = 0, abs = 0, bias = 0, ref = 0;
     for (std::size_t i = 0; i < samples.points.size(); ++i)
         for (std::size_t n = 0; n < kAxisNormals.size(); ++n) {
-            const Vec3 e = probes.irradiance(samples.points[i], kAxisNormals[n]).value_or(Vec3{});
+            const std::optional<Vec3> lit = probes.irradiance(samples.points[i], kAxisNormals[n]);
+            MRT_CHECK(lit.has_value(), "sample point %zu (%g, %g, %g) is in no cell", i,
+                      samples.points[i].x, samples.points[i].y, samples.points[i].z);
+            const Vec3 e = *lit;
             const Vec3& r = samples.reference[i * kAxisNormals.size() + n];
             for (int c = 0; c < 3; ++c) {
                 const double d = e[c] - r[c];

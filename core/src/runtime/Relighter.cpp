@@ -235,6 +235,7 @@ struct Relighter::State {
     /// answer (and its probes) while the next is computed, so a relight updates the other
     /// set, and builds one only when both are held.
     std::array<std::shared_ptr<LightProbes>, 2> probes;
+    std::string probesKey; ///< the probe settings both sets were built with (probe_direct)
     std::string solverKey;
     /// The bounce loop's state after the last MRT answer (`warmFor`; compared, never
     /// dereferenced), where the next update() starts.
@@ -314,12 +315,14 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
     char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s %s",
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
                   settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance,
                   settings.bounceTolerance, settings.localUpdate ? 1 : 0,
-                  settings.updateTolerance, settings.probeDirect.c_str(), dir.c_str());
-    const std::string fullKey = layout + lightsKey(level.lights) + settingsText;
+                  settings.updateTolerance, dir.c_str());
+    // The probe settings are not the solver's: a change of them rebuilds only the probes.
+    const std::string fullKey =
+        layout + lightsKey(level.lights) + settingsText + " probes " + settings.probeDirect;
     if (state.last && state.lastKey == fullKey) {
         auto same = std::make_shared<LevelLighting>(*state.last);
         same->stages = Json::object();
@@ -704,6 +707,10 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
                 std::make_unique<MrtSolver>(level, mesh, *state.cache, mrt, CacheLog{}, &state.links);
             state.solverKey = solverKey;
             state.probes = {};
+        }
+        if (state.probesKey != settings.probeDirect) {
+            state.probes = {};
+            state.probesKey = settings.probeDirect;
         }
         plan["pairs"] = {{"cells_recomposed", state.links.recomposed - recomposedBefore},
                          {"cells_reused", state.links.reused - reusedBefore},
