@@ -39,12 +39,16 @@ std::vector<float> probeSh(const Level& level, const LevelMesh& mesh,
     return probes.shData();
 }
 
-/// Largest difference between a and b, relative to b's largest magnitude.
-double relativeMaxDifference(const std::vector<float>& a, const std::vector<float>& b) {
+/// The largest difference between the probes' SH in Basis and in Exact mode, relative to
+/// the largest Exact value.
+double basisAgainstExact(const Level& level, const LevelMesh& mesh,
+                         const std::vector<Vec3>& direct) {
+    const std::vector<float> exact = probeSh(level, mesh, direct, ProbeDirect::Exact);
+    const std::vector<float> basis = probeSh(level, mesh, direct, ProbeDirect::Basis);
     double diff = 0, scale = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-        diff = std::max(diff, std::abs(double(a[i]) - b[i]));
-        scale = std::max(scale, std::abs(double(b[i])));
+    for (std::size_t i = 0; i < exact.size(); ++i) {
+        diff = std::max(diff, std::abs(double(basis[i]) - exact[i]));
+        scale = std::max(scale, std::abs(double(exact[i])));
     }
     return diff / scale;
 }
@@ -75,9 +79,7 @@ TEST(ProbeDirect, BasisMatchesExactWhenTheDirectLightIsInTheBasis) {
                 direct[first + v][c] = e(v);
         }
     }
-    const std::vector<float> exact = probeSh(level, mesh, direct, ProbeDirect::Exact);
-    const std::vector<float> basis = probeSh(level, mesh, direct, ProbeDirect::Basis);
-    const double d = relativeMaxDifference(basis, exact);
+    const double d = basisAgainstExact(level, mesh, direct);
     std::printf("direct light in the basis: Basis against Exact, max difference %.2e of the "
                 "largest SH value\n", d);
     EXPECT_LT(d, 1e-4);
@@ -91,9 +93,7 @@ TEST(ProbeDirect, BasisKeepsOnlyWhatTheBasisHoldsOfAPointLight) {
     const LevelMesh mesh(level, kResolution);
     const RayScene scene(mesh);
     const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
-    const std::vector<float> exact = probeSh(level, mesh, direct, ProbeDirect::Exact);
-    const std::vector<float> basis = probeSh(level, mesh, direct, ProbeDirect::Basis);
-    const double d = relativeMaxDifference(basis, exact);
+    const double d = basisAgainstExact(level, mesh, direct);
     std::printf("point light: Basis against Exact, max difference %.3f of the largest SH "
                 "value\n", d);
     EXPECT_GT(d, 1e-3);
