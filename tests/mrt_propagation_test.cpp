@@ -7,6 +7,7 @@
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightingError.h"
 #include "mrt/runtime/MrtSolver.h"
+#include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
 
 #include <gtest/gtest.h>
@@ -53,6 +54,25 @@ double cellIndirect(const LevelMesh& mesh, const std::vector<Vec3>& values, int 
     for (int i = 0; i < mesh.cellVertexCount(cell); ++i)
         sum += mean(values[mesh.cellFirstVertex(cell) + i]);
     return sum;
+}
+
+/// levels/maze8.json at kResolution with its direct light, built once for the tests that
+/// relight it several ways.
+struct LitLevel {
+    Level level;
+    std::unique_ptr<LevelMesh> mesh;
+    std::vector<Vec3> direct;
+};
+const LitLevel& maze8() {
+    static const LitLevel lit = [] {
+        auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
+        MRT_CHECK(level, "%s", level ? "" : level.error().c_str());
+        LitLevel out{*level, std::make_unique<LevelMesh>(*level, kResolution), {}};
+        RayScene scene(*out.mesh);
+        out.direct = computeDirectIrradiance(*out.mesh, scene, out.level.lights);
+        return out;
+    }();
+    return lit;
 }
 
 } // namespace
@@ -268,12 +288,11 @@ TEST(MrtPropagation, RotatingTheLevelOnlyPermutes) {
 TEST(MrtPropagation, SameAnswerBitForBitOnAnyNumberOfThreads) {
     // From 64 cells the solver slices the level into one part per worker thread, so the
     // slices follow the thread count; every product and every convergence sum must not.
-    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
-    ASSERT_TRUE(level) << level.error();
+    const LitLevel& lit = maze8();
+    const Level* level = &lit.level;
     ASSERT_GE(level->cells.size(), 64u);
-    const LevelMesh mesh(*level, kResolution);
-    RayScene scene(mesh);
-    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    const LevelMesh& mesh = *lit.mesh;
+    const std::vector<Vec3>& direct = lit.direct;
     auto relightOn = [&](int threads) {
         setWorkerThreadCount(threads);
         const MrtSolver solver(*level, mesh, sharedCache(), atDepth(2));
@@ -310,11 +329,10 @@ TEST(MrtPropagation, TheTailBringsAnEarlyStopCloserToTheConvergedAnswer) {
     // maze8 the tail is measured 5.2x closer at tolerance 1e-2 and 11x at 1e-3 (5 and 8
     // iterations; the mean bias, the light still missing, falls more); asserted: 3x closer,
     // and the iterations are the loop's own either way.
-    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
-    ASSERT_TRUE(level) << level.error();
-    const LevelMesh mesh(*level, kResolution);
-    RayScene scene(mesh);
-    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    const LitLevel& lit = maze8();
+    const Level* level = &lit.level;
+    const LevelMesh& mesh = *lit.mesh;
+    const std::vector<Vec3>& direct = lit.direct;
     auto relight = [&](double tolerance, bool tail) {
         MrtSettings s = atDepth(2);
         s.tolerance = tolerance;
@@ -344,11 +362,10 @@ TEST(MrtPropagation, StreamingStoresWriteTheSameAnswer) {
     // value must be the one a plain store writes, whatever a cell's alignment. At resolution
     // 4 a face has 25 vertices, so modules have odd vertex counts and cells start on odd and
     // even vertices alike.
-    const auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/maze8.json");
-    ASSERT_TRUE(level) << level.error();
-    const LevelMesh mesh(*level, kResolution);
-    RayScene scene(mesh);
-    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level->lights);
+    const LitLevel& lit = maze8();
+    const Level* level = &lit.level;
+    const LevelMesh& mesh = *lit.mesh;
+    const std::vector<Vec3>& direct = lit.direct;
     int oddStarts = 0;
     for (std::size_t c = 0; c < level->cells.size(); ++c)
         oddStarts += mesh.cellFirstVertex(static_cast<int>(c)) % 2;
