@@ -18,7 +18,7 @@ TEST(SmallProduct, MatchesEigenForEveryOperatorHeightAndColumnCount) {
     // The bounce loop's operators (16 to 64 rows, square), k = 22 projections (38 to 86
     // rows) and heights that end in a partial vector or span several row blocks.
     for (int rows : {1, 8, 15, 16, 22, 32, 38, 48, 64, 70, 80, 86, 130})
-        for (int cols : {0, 1, 2, 3, 4, 5, 7, 9, 48}) {
+        for (int cols : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 15, 48}) {
             const int inner = rows % 3 == 0 ? 316 : rows; // a projection's depth, or square
             const Eigen::MatrixXf a = Eigen::MatrixXf::Random(rows, inner);
             // The fields are the bottom rows of a taller state: outer stride > rows. (One

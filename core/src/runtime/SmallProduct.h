@@ -61,6 +61,20 @@ template <int R, int C, bool Masked, bool Add>
         }
 }
 
+/// The last `rest` (1 to C) columns of a row block, all in one pass over A: one column at a
+/// time would read A again for each, with one FMA per load (the bounce loop's runs of 8
+/// columns over a 32-row exchange leave 2 after 6).
+template <int R, int C, bool Masked, bool Add>
+void lastColumns(int rest, const float* a, Eigen::Index lda, int inner, const float* b,
+                 Eigen::Index ldb, float* out, Eigen::Index ldo, int last) {
+    if constexpr (C > 0) {
+        if (rest == C)
+            columns<R, C, Masked, Add>(a, lda, inner, b, ldb, out, ldo, last);
+        else
+            lastColumns<R, C - 1, Masked, Add>(rest, a, lda, inner, b, ldb, out, ldo, last);
+    }
+}
+
 /// Every column of one row block, C at a time: as many accumulators as registers allow
 /// (12 to 16 of the 32), fewer columns when the block is taller.
 template <int R, bool Masked, bool Add>
@@ -70,8 +84,9 @@ void rowBlock(const float* a, Eigen::Index lda, int inner, const float* b, Eigen
     Eigen::Index j = 0;
     for (; j + C <= cols; j += C)
         columns<R, C, Masked, Add>(a, lda, inner, b + j * ldb, ldb, out + j * ldo, ldo, last);
-    for (; j < cols; ++j)
-        columns<R, 1, Masked, Add>(a, lda, inner, b + j * ldb, ldb, out + j * ldo, ldo, last);
+    if (j < cols)
+        lastColumns<R, C - 1, Masked, Add>(static_cast<int>(cols - j), a, lda, inner,
+                                           b + j * ldb, ldb, out + j * ldo, ldo, last);
 }
 
 /// Depth of one pass over a row block: 64 rows x 128 floats of A is 32 KB, which stays in
