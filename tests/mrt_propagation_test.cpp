@@ -357,6 +357,35 @@ TEST(MrtPropagation, TheTailBringsAnEarlyStopCloserToTheConvergedAnswer) {
     }
 }
 
+TEST(MrtPropagation, EveryDepthWithCarryConvergesToOneAnswerVertexByVertex) {
+    // With carry, depth only sets how far light jumps per iteration: run to convergence,
+    // depths 1, 2 and 3 give one answer. At depth 1 the carry is folded into the exchange
+    // (one product, (X + C) c, in place of two), so this also checks the fold on a maze with
+    // every kind of turn: dropping the carry there puts depth 1 25 % off (rel_rmse), counting
+    // it twice 67 %. Measured at 1e-7: 1.8e-7 (depth 1 against 2) and 1.6e-7 (3 against 2),
+    // rel_max 1.7e-6 both; the bounds leave the loop's stopping rule 50x room.
+    const LitLevel& lit = maze8();
+    auto relight = [&](int depth) {
+        MrtSettings s = atDepth(depth);
+        s.tolerance = 1e-7;
+        s.maxIterations = 400;
+        const MrtSolver solver(lit.level, *lit.mesh, sharedCache(), s);
+        MrtResult r = solver.relight(lit.direct);
+        EXPECT_TRUE(r.converged) << "depth " << depth;
+        return r;
+    };
+    const MrtResult two = relight(2);
+    for (int depth : {1, 3}) {
+        const MrtResult other = relight(depth);
+        const LightingError e = compareLighting(*lit.mesh, other.indirect, two.indirect);
+        std::printf("depth %d against depth 2, both to 1e-7 (%d and %d iterations): rel_rmse "
+                    "%.2e, rel_max %.2e\n",
+                    depth, other.iterations, two.iterations, e.relRmse, e.relMax);
+        EXPECT_LT(e.relRmse, 1e-5) << "depth " << depth;
+        EXPECT_LT(e.relMax, 1e-4) << "depth " << depth;
+    }
+}
+
 TEST(MrtPropagation, StreamingStoresWriteTheSameAnswer) {
     // Large answers are written with streaming stores (MrtSettings::streamFromBytes): every
     // value must be the one a plain store writes, whatever a cell's alignment. At resolution

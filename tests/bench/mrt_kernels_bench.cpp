@@ -100,8 +100,10 @@ void directLight(benchmark::State& state, const std::string& name) {
 } // namespace
 
 BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22, "cedec_scale", 1, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d0_k16, "maze16", 0, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d1_k16, "maze16", 1, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d2_k16, "maze16", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze32_d2_k16, "maze32", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(directLight, maze16, "maze16")->Unit(benchmark::kMicrosecond);

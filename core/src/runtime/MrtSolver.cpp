@@ -101,10 +101,14 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         const int k = group.k, n = group.vertices, x = k + f * S;
 
         // Composed before, for an earlier layout with this variant: the same operators.
+        // carryMode: 0 no carry, 1 a carry operator of its own, 2 the carry folded into the
+        // exchange (depth 1: see VariantOperators::carry).
         const bool carries = settings.carry && settings.depth > 0 && S > 1;
+        const bool foldCarry = carries && settings.depth == 1;
+        const int carryMode = !carries ? 0 : foldCarry ? 2 : 1;
         const auto operatorsKey = std::make_tuple(static_cast<const void*>(group.module.get()),
                                                   static_cast<const void*>(m_interfaces.get()), k,
-                                                  static_cast<int>(settings.basis), carries);
+                                                  static_cast<int>(settings.basis), carryMode);
         if (linkCache)
             if (auto it = linkCache->byVariant.find(operatorsKey);
                 it != linkCache->byVariant.end()) {
@@ -114,6 +118,20 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             }
         auto ops = std::make_shared<VariantOperators>();
         const ModuleMesh& moduleMesh = mesh.moduleMesh(variants[gi].type);
+        // Carry: what entered through E and crosses untouched leaves through every other open
+        // side Y. Rotation keeps turns, so the local sides give the world turn.
+        Eigen::MatrixXd carry;
+        if (carries) {
+            carry = Eigen::MatrixXd::Zero(f * S, f * S);
+            for (int y = 0; y < S; ++y)
+                for (int e = 0; e < S; ++e)
+                    if (e != y)
+                        carry.block(y * f, e * f, f, f) =
+                            io.through[static_cast<int>(*turnBetween(
+                                static_cast<Side>(sides[e]), static_cast<Side>(sides[y])))];
+            if (!foldCarry)
+                ops->carry = carry.cast<float>();
+        }
         for (int c = 0; c < group.channelOps; ++c) {
             const ModuleBasis& b = group.module->basis(c, settings.basis);
             const Eigen::MatrixXd p = b.projectionForRank(k);
@@ -148,23 +166,13 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
                 project.bottomRows(f * S) += sendW * p;
                 exchange += sendW * receive;
             }
+            if (foldCarry)
+                exchange += carry;
             Channel& ch = ops->channels[c];
             ch.project = project.cast<float>();
             ch.exchange = exchange.cast<float>();
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
-        }
-        // Carry: what entered through E and crosses untouched leaves through every other open
-        // side Y. Rotation keeps turns, so the local sides give the world turn.
-        if (carries) {
-            Eigen::MatrixXd carry = Eigen::MatrixXd::Zero(f * S, f * S);
-            for (int y = 0; y < S; ++y)
-                for (int e = 0; e < S; ++e)
-                    if (e != y)
-                        carry.block(y * f, e * f, f, f) =
-                            io.through[static_cast<int>(*turnBetween(
-                                static_cast<Side>(sides[e]), static_cast<Side>(sides[y])))];
-            ops->carry = carry.cast<float>();
         }
         group.ops = ops;
         if (linkCache) {

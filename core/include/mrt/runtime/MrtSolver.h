@@ -125,7 +125,7 @@ public:
             std::shared_ptr<const InterfaceOperators> interfaces;
             std::shared_ptr<const VariantOperators> operators;
         };
-        std::map<std::tuple<const void*, const void*, int, int, bool>, OperatorsEntry> byVariant;
+        std::map<std::tuple<const void*, const void*, int, int, int>, OperatorsEntry> byVariant;
         int variantsComposed = 0; ///< variants whose operators were composed
         int variantsReused = 0;   ///< variants whose operators came from the cache
     };
@@ -208,7 +208,8 @@ private:
     /// where s0 = Q e_d + G P e_d is what it sends before any light arrives.
     struct Channel {
         Eigen::MatrixXf project;     ///< [P; Q + G P]: (k + f S) x n, e_d -> [w0; s0]
-        Eigen::MatrixXf exchange;    ///< X = K + G J: f S x f S, incoming -> outgoing fields
+        /// X = K + G J: f S x f S, incoming -> outgoing fields (+ the carry, at depth 1)
+        Eigen::MatrixXf exchange;
         Eigen::MatrixXf receive;     ///< J = [J_E1 ... J_ES]: k x f S, incoming fields -> w - w0
         Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
     };
@@ -217,7 +218,10 @@ public:
     struct VariantOperators {
         std::array<Channel, 3> channels;
         /// Pthrough between every two open sides, f S x f S (block (Y, E): light that entered
-        /// through E leaves through Y untouched); empty without carry or with one open side.
+        /// through E leaves through Y untouched); empty without carry or with one open side,
+        /// and at depth 1, where it is folded into each channel's exchange: there every link
+        /// ends one cell away, so what is carried on is all that arrived, the very fields the
+        /// exchange reads, and X c + C c is one product, (X + C) c, in place of two.
         Eigen::MatrixXf carry;
     };
 
