@@ -252,45 +252,69 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     return m;
 }
 
-/// The machine's limits on all worker threads: an FMA-bound loop on registers (8-wide AVX2,
-/// ten independent accumulators per thread) and a streaming read of 512 MiB.
+/// The machine's limits on all worker threads: FMA-bound loops on registers and a streaming
+/// read of 512 MiB. Two FMA peaks: 8-wide (AVX2, the reference loop the targets were set
+/// with) and the width the runtime's kernels are built for (Lanes16: one AVX-512 register
+/// where the build has it, two AVX2 ones elsewhere). On an AVX-512 core the second is about
+/// twice the first (455 against 220 GFLOP/s on this VM), and the fractions of peak are
+/// against it: against the 8-wide loop they would flatter the kernels twofold.
 struct Peak {
-    double gflops = 0;
+    double gflops = 0;     ///< at the kernels' width: what fractions of peak are against
+    double gflopsAvx2 = 0; ///< 8-wide
+    int kernelLanes = 8;   ///< floats per register in the kernels' build
     double gbPerS = 0;
 };
 
+/// FMA throughput on `threads` threads with Lanes floats per vector: twelve independent
+/// accumulators per thread, enough to cover the FMA latency on both pipes of a core.
+template <typename Vector, int Lanes>
+double fmaPeak(int threads) {
+    constexpr int kAccumulators = 12;
+    const long iterations = 160'000'000 / Lanes;
+    std::vector<float> sink(threads);
+    const auto t = Clock::now();
+    parallelFor(threads, 1, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            Vector acc[kAccumulators], mul, add;
+            for (int a = 0; a < kAccumulators; ++a)
+                for (int l = 0; l < Lanes; ++l)
+                    acc[a][l] = 1.0f + 0.001f * a;
+            for (int l = 0; l < Lanes; ++l) {
+                mul[l] = 0.999999f;
+                add[l] = 1e-7f;
+            }
+            for (long it = 0; it < iterations; ++it) {
+                #pragma GCC unroll 12
+                for (int a = 0; a < kAccumulators; ++a)
+                    acc[a] = acc[a] * mul + add;
+            }
+            float s = 0;
+            for (int a = 0; a < kAccumulators; ++a)
+                for (int l = 0; l < Lanes; ++l)
+                    s += acc[a][l];
+            sink[i] = s;
+        }
+    });
+    const double seconds = msSince(t) / 1000;
+    if (sink[0] == 12345.f) // keeps the sums alive
+        std::printf(" ");
+    return threads * iterations * double(kAccumulators) * Lanes * 2 / seconds / 1e9;
+}
+
 Peak measurePeak() {
     typedef float v8 __attribute__((vector_size(32)));
+    typedef float v16 __attribute__((vector_size(64)));
     const int threads = workerThreadCount();
     Peak peak;
-    {
-        constexpr long kIterations = 20'000'000;
-        std::vector<float> sink(threads);
-        const auto t = Clock::now();
-        parallelFor(threads, 1, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
-                v8 acc[10], mul, add;
-                for (int a = 0; a < 10; ++a)
-                    for (int l = 0; l < 8; ++l)
-                        acc[a][l] = 1.0f + 0.001f * a;
-                for (int l = 0; l < 8; ++l) {
-                    mul[l] = 0.999999f;
-                    add[l] = 1e-7f;
-                }
-                for (long it = 0; it < kIterations; ++it)
-                    for (int a = 0; a < 10; ++a)
-                        acc[a] = acc[a] * mul + add;
-                float s = 0;
-                for (int a = 0; a < 10; ++a)
-                    for (int l = 0; l < 8; ++l)
-                        s += acc[a][l];
-                sink[i] = s;
-            }
-        });
-        const double seconds = msSince(t) / 1000;
-        peak.gflops = threads * kIterations * 10.0 * 8 * 2 / seconds / 1e9;
-        if (sink[0] == 12345.f)
-            std::printf(" ");
+    // Best of three: a neighbour's burst on the shared VM only ever lowers a run.
+    for (int rep = 0; rep < 3; ++rep) {
+        peak.gflopsAvx2 = std::max(peak.gflopsAvx2, fmaPeak<v8, 8>(threads));
+#if defined(__AVX512F__)
+        peak.gflops = std::max(peak.gflops, fmaPeak<v16, 16>(threads));
+        peak.kernelLanes = 16;
+#else
+        peak.gflops = peak.gflopsAvx2;
+#endif
     }
     {
         const std::size_t n = (512ull << 20) / sizeof(float);
@@ -783,8 +807,9 @@ int runBench(const BenchOptions& options) {
     // Summary: the default configuration per level, the Pareto front, the machine's peak.
     std::ostringstream md;
     md << "# mrt bench" << (quick ? " --quick" : "") << "\n\n";
-    md << "Peak on " << workerThreadCount() << " threads: " << fmt(peak.gflops)
-       << " GFLOP/s fp32 (AVX2 FMA loop), " << fmt(peak.gbPerS)
+    md << "Peak on " << workerThreadCount() << " threads: " << fmt(peak.gflops) << " GFLOP/s fp32 ("
+       << peak.kernelLanes << "-wide FMA loop, the kernels' width; fractions of peak are against it), "
+       << fmt(peak.gflopsAvx2) << " GFLOP/s with 8-wide AVX2, " << fmt(peak.gbPerS)
        << " GB/s streaming read. Timings are medians of " << repeats
        << " relights (p10-p90 in the CSV); errors are against the reference solve.\n\n";
     md << "## Default settings (hybrid, k 16, depth 2, bounce tolerance 1e-3)\n\n";
