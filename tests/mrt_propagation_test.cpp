@@ -386,6 +386,29 @@ TEST(MrtPropagation, EveryDepthWithCarryConvergesToOneAnswerVertexByVertex) {
     }
 }
 
+TEST(MrtPropagation, Bf16ReconstructionStaysWithinItsRoundingOfTheFloatAnswer) {
+    // The reconstruction in bfloat16 rounds its operator and the cells' state once, after
+    // the bounce loop: the loop (and its iteration count) is the float one, and the answer
+    // moves by the rounding alone. On maze8 (resolution 4) measured 3.6e-3 of the float
+    // answer (rel_rmse; rel_max 4.1e-2, mean bias +1.4e-4), where MRT's own error against
+    // the reference is 0.044. Bound: 2.5 units of bfloat16 rounding (2^-8 each), 1e-2.
+    // MrtUpdate.BFloat16UpdateReconstructsAsTheRelightDoes covers the update path.
+    const LitLevel& lit = maze8();
+    MrtSettings fp32 = atDepth(2), bf16 = atDepth(2);
+    bf16.reconstruct = ReconstructPrecision::BFloat16;
+    const MrtSolver solver32(lit.level, *lit.mesh, sharedCache(), fp32);
+    const MrtSolver solver16(lit.level, *lit.mesh, sharedCache(), bf16);
+    const MrtResult a = solver32.relight(lit.direct), b = solver16.relight(lit.direct);
+    EXPECT_EQ(a.iterations, b.iterations);
+    const LightingError e = compareLighting(*lit.mesh, b.indirect, a.indirect);
+    std::printf("maze8, bf16 reconstruction against fp32: rel_rmse %.2e, rel_max %.2e, mean "
+                "bias %+.2e\n",
+                e.relRmse, e.relMax, e.meanBias);
+    EXPECT_GT(e.relRmse, 0); // it does round
+    EXPECT_LT(e.relRmse, 1e-2);
+    EXPECT_LT(std::abs(e.meanBias), 1e-3);
+}
+
 TEST(MrtPropagation, StreamingStoresWriteTheSameAnswer) {
     // Large answers are written with streaming stores (MrtSettings::streamFromBytes): every
     // value must be the one a plain store writes, whatever a cell's alignment. At resolution

@@ -76,6 +76,28 @@ TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
     EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
 }
 
+TEST(MrtUpdate, BFloat16UpdateReconstructsAsTheRelightDoes) {
+    // At depth 0 an update of one cell is the whole answer, so with the reconstruction in
+    // bfloat16 the update must multiply as the relight does: the float product of the
+    // update's old path differs from it by the rounding, about 1e-3.
+    Scene s;
+    MrtSettings settings;
+    settings.depth = 0;
+    settings.reconstruct = ReconstructPrecision::BFloat16;
+    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
+    MrtSolver::WarmState state;
+    const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
+    const int cell = 2;
+    const std::vector<Vec3> brighter = s.brighterIn(cell);
+    MrtSolver::Change change = s.unchanged();
+    change.directChanged[cell] = 1;
+    const MrtResult updated =
+        solver.update(brighter, false, false, nullptr, change, before.indirect, state);
+    EXPECT_EQ(updated.updatedCells, std::vector<int>{cell});
+    const MrtResult whole = solver.relight(brighter, false, false);
+    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+}
+
 TEST(MrtUpdate, BeyondItsBudgetItRelightsTheWholeLevel) {
     Scene s;
     MrtSettings settings;

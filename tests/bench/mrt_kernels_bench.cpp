@@ -55,11 +55,13 @@ Scene& sceneFor(const std::string& name) {
     return *s;
 }
 
-void relight(benchmark::State& state, const std::string& name, int depth, int k) {
+void relight(benchmark::State& state, const std::string& name, int depth, int k,
+             ReconstructPrecision precision = ReconstructPrecision::Float32) {
     Scene& s = sceneFor(name);
     MrtSettings settings;
     settings.depth = depth;
     settings.k = k;
+    settings.reconstruct = precision;
     const MrtSolver solver(s.level, *s.mesh, *s.cache, settings);
     MrtTimings sum;
     int iterations = 0;
@@ -102,10 +104,18 @@ void directLight(benchmark::State& state, const std::string& name) {
 BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22, "cedec_scale", 1, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16, "cedec_scale", 2, 22, ReconstructPrecision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d0_k16, "maze16", 0, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d1_k16, "maze16", 1, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d2_k16, "maze16", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16, "maze16", 1, 16, ReconstructPrecision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16, "maze16", 2, 16, ReconstructPrecision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze32_d2_k16, "maze32", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze32_d2_k16_bf16, "maze32", 2, 16, ReconstructPrecision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(directLight, maze16, "maze16")->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -1,6 +1,7 @@
 #include "mrt/runtime/MrtSolver.h"
 
 #include "runtime/ApplyLink.h"
+#include "runtime/Bf16Product.h"
 #include "runtime/SmallProduct.h"
 
 #include "mrt/util/Check.h"
@@ -44,6 +45,18 @@ int localSide(Side world, int rotation) {
 }
 
 } // namespace
+
+const char* reconstructPrecisionName(ReconstructPrecision precision) {
+    return precision == ReconstructPrecision::BFloat16 ? "bf16" : "fp32";
+}
+
+std::optional<ReconstructPrecision> reconstructPrecisionFromName(const std::string& name) {
+    if (name == "fp32")
+        return ReconstructPrecision::Float32;
+    if (name == "bf16")
+        return ReconstructPrecision::BFloat16;
+    return std::nullopt;
+}
 
 MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cache,
                      const MrtSettings& settings, const CacheLog& log, LinkCache* linkCache)
@@ -108,7 +121,8 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         const int carryMode = !carries ? 0 : foldCarry ? 2 : 1;
         const auto operatorsKey = std::make_tuple(static_cast<const void*>(group.module.get()),
                                                   static_cast<const void*>(m_interfaces.get()), k,
-                                                  static_cast<int>(settings.basis), carryMode);
+                                                  static_cast<int>(settings.basis), carryMode,
+                                                  static_cast<int>(settings.reconstruct));
         if (linkCache)
             if (auto it = linkCache->byVariant.find(operatorsKey);
                 it != linkCache->byVariant.end()) {
@@ -173,6 +187,9 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ch.exchange = exchange.cast<float>();
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
+            if (settings.reconstruct == ReconstructPrecision::BFloat16)
+                ch.reconstructBf16 = bf16::pack(settings.depth > 0 ? ch.reconstruct
+                                                                   : Eigen::MatrixXf(ch.reconstruct.leftCols(k)));
         }
         group.ops = ops;
         if (linkCache) {
@@ -765,10 +782,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                     fields = (1 + tailFactor) * other - tailFactor * fields;
                 xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
                 small_product::addProduct(ch.receive, fields, xs.topRows(g.k));
-                small_product::setProduct(ch.reconstruct, xs, out);
-            } else {
-                small_product::setProduct(ch.reconstruct.leftCols(g.k), xs, out);
             }
+            reconstructProduct(ch, g.k, xs, out);
         }
         for (int i = 0; i < t.count; ++i) {
             const float* values[3];
@@ -813,6 +828,18 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         keep->sent = std::move(sent[now]);
     }
     return result;
+}
+
+void MrtSolver::reconstructProduct(const Channel& ch, int k,
+                                   const Eigen::Ref<const Eigen::MatrixXf>& xs,
+                                   Eigen::Ref<Eigen::MatrixXf> out) const {
+    const bool exchange = m_settings.depth > 0;
+    if (!ch.reconstructBf16.empty())
+        bf16::setProduct(ch.reconstructBf16, exchange ? xs : xs.topRows(k), out);
+    else if (exchange)
+        small_product::setProduct(ch.reconstruct, xs, out);
+    else
+        small_product::setProduct(ch.reconstruct.leftCols(k), xs.topRows(k), out);
 }
 
 MrtSolver::Blocks MrtSolver::blocks(const CellTask& t, int channels) const {

@@ -336,8 +336,8 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                     for (std::size_t i = 0; i < list.size(); ++i)
                         xs.col(static_cast<int>(i)) = next.x[gi].col(
                             c * m + m_cellSlot[static_cast<std::size_t>(list[i])].second);
-                    const Mat& rec = g.ops->channels[g.channelOps == 1 ? 0 : c].reconstruct;
-                    out[c] = exchange ? Mat(rec * xs) : Mat(rec.leftCols(g.k) * xs);
+                    out[c].resize(g.vertices, xs.cols());
+                    reconstructProduct(g.ops->channels[g.channelOps == 1 ? 0 : c], g.k, xs, out[c]);
                 }
                 for (std::size_t i = 0; i < list.size(); ++i) {
                     const float* values[3];

@@ -2,6 +2,7 @@
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/precompute/ModuleCache.h"
+#include "mrt/runtime/Bf16Operator.h"
 
 #include <Eigen/Core>
 
@@ -9,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -18,6 +20,16 @@ namespace mrt {
 
 /// Deepest light propagation between modules: light crossing up to this many - 1 empty cells.
 inline constexpr int kMaxMrtDepth = 4;
+
+/// How the reconstruction (e_ind = [R | Pin] [w; c] at every vertex, the largest product of
+/// a relight) multiplies: in float, or with its operator and the cells' state rounded to
+/// bfloat16 and the sums in float (AVX512-BF16 dot products, two multiply-adds per lane).
+/// Rounding once, after the bounce loop, it moves no iteration.
+enum class ReconstructPrecision { Float32, BFloat16 };
+
+/// "fp32" / "bf16", and back (nothing for another name).
+const char* reconstructPrecisionName(ReconstructPrecision precision);
+std::optional<ReconstructPrecision> reconstructPrecisionFromName(const std::string& name);
 
 /// Settings of the modular solve.
 struct MrtSettings {
@@ -47,6 +59,9 @@ struct MrtSettings {
     /// reconstruction: 4 096 modules (32 MB) 3.6-4.1 against 3.9-4.8 ms; 1 024 (8 MB) 0.84
     /// against 0.70-0.74, where the answer stays in cache and streaming loses.
     std::size_t streamFromBytes = std::size_t(16) << 20;
+    /// The reconstruction's arithmetic (see ReconstructPrecision); the bench's "Precision"
+    /// table gives what bfloat16 saves and costs on each sample level.
+    ReconstructPrecision reconstruct = ReconstructPrecision::Float32;
     /// update(): a cell tells the cells its light reaches to update again once what it sends
     /// has changed by more than this, relative to the RMS of all sent fields. What is not
     /// told is the update's residual: at most this fraction of the sent light per cell.
@@ -125,7 +140,8 @@ public:
             std::shared_ptr<const InterfaceOperators> interfaces;
             std::shared_ptr<const VariantOperators> operators;
         };
-        std::map<std::tuple<const void*, const void*, int, int, int>, OperatorsEntry> byVariant;
+        std::map<std::tuple<const void*, const void*, int, int, int, int>, OperatorsEntry>
+            byVariant;
         int variantsComposed = 0; ///< variants whose operators were composed
         int variantsReused = 0;   ///< variants whose operators came from the cache
     };
@@ -212,6 +228,9 @@ private:
         Eigen::MatrixXf exchange;
         Eigen::MatrixXf receive;     ///< J = [J_E1 ... J_ES]: k x f S, incoming fields -> w - w0
         Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
+        /// reconstruct (its first k columns without exchange) packed in bfloat16, when
+        /// MrtSettings::reconstruct asks for it; empty otherwise.
+        Bf16Operator reconstructBf16;
     };
 public:
     /// One variant's composed operators (the same for every layout it appears in).
@@ -263,6 +282,10 @@ private:
     /// out[1], ... (float); bit c of the answer is set when out[c] is not all zero.
     int gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,
                      float* const* out) const;
+    /// out = the channel's reconstruction of the states xs (k + f S rows, k without
+    /// exchange), in the precision the settings ask for.
+    void reconstructProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& xs,
+                            Eigen::Ref<Eigen::MatrixXf> out) const;
     /// Writes the indirect light of `cell`'s vertices into `out`: values[0..2] for three
     /// channels, values[0] into all three for one (grey); with `stream`, past the caches.
     void writeIndirect(std::vector<Vec3>& out, int cell, int channels,
