@@ -434,11 +434,11 @@ int runBench(const BenchOptions& options) {
     const std::vector<int> sampleCounts = quick ? std::vector<int>{630, 2520}
                                                 : std::vector<int>{630, 1260, 2520, 5040};
 
-    // Steps for the progress bar: levels x (sweep + tessellations + tolerances), scaling,
-    // precompute runs, peak.
+    // Steps for the progress bar: levels x (sweep + tessellations + tolerances + the two
+    // bfloat16 reconstructions), scaling, precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             depths.size() + resolutions.size() +
-                                                            2 * tolerances.size()) +
+                                                            2 * tolerances.size() + 2) +
                                        scaleSides.size() + sampleCounts.size() +
                                        resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
@@ -448,12 +448,12 @@ int runBench(const BenchOptions& options) {
     Csv relight("level,resolution,basis,k,depth,carry,bounce_tolerance,iterations,project_ms,"
                 "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
                 "rel_max,mean_bias,gflops,fraction_of_peak,pareto,probe_rel_rmse,probe_ms,"
-                "probe_basis_rel_rmse,probe_basis_ms,tail");
+                "probe_basis_rel_rmse,probe_basis_ms,tail,reconstruct");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
     Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
                 "operator_bytes,state_bytes,project_ms,propagate_ms,reconstruct_ms,"
                 "project_gflops,propagate_gflops,reconstruct_gflops,project_fraction_of_peak,"
-                "reconstruct_fraction_of_peak,total_gflops");
+                "reconstruct_fraction_of_peak,total_gflops,bf16_total_ms,bf16_reconstruct_ms");
     Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
                    "cache_bytes");
 
@@ -466,6 +466,7 @@ int runBench(const BenchOptions& options) {
         int resolution, k, depth;
         bool carry;
         bool tail; ///< the bounce loop's tail estimate (MrtSettings::tail)
+        ReconstructPrecision reconstruct;
         std::string basis;
         double tolerance;
         Measured m;
@@ -498,7 +499,8 @@ int runBench(const BenchOptions& options) {
             refInfo[{name, resolution}] = {p.referenceMs, p.mesh->vertices().size()};
             ModuleCache& cache = cacheFor(resolution, level->cellSize);
             auto run = [&](BasisType basis, int k, int depth, double tolerance, bool carry,
-                           bool isDefault, bool tail = true) {
+                           bool isDefault, bool tail = true,
+                           ReconstructPrecision reconstruct = ReconstructPrecision::Float32) {
                 MrtSettings s;
                 s.basis = basis;
                 s.k = k;
@@ -506,9 +508,10 @@ int runBench(const BenchOptions& options) {
                 s.carry = carry;
                 s.tolerance = tolerance;
                 s.tail = tail;
-                rows.push_back({name, resolution, k, depth, carry, tail, basisTypeName(basis),
-                                tolerance, measure(p, cache, s, repeats, probeRepeats),
-                                isDefault});
+                s.reconstruct = reconstruct;
+                rows.push_back({name, resolution, k, depth, carry, tail, reconstruct,
+                                basisTypeName(basis), tolerance,
+                                measure(p, cache, s, repeats, probeRepeats), isDefault});
                 tick();
             };
             if (full) {
@@ -522,6 +525,11 @@ int runBench(const BenchOptions& options) {
                 for (double tol : tolerances)
                     for (bool tail : {true, false})
                         run(BasisType::Hybrid, 16, 2, tol, true, false, tail);
+                // The reconstruction in bfloat16, at depths 1 and 2 (their float rows are in
+                // the depth sweep above).
+                for (int depth : {1, 2})
+                    run(BasisType::Hybrid, 16, depth, 1e-3, true, false, true,
+                        ReconstructPrecision::BFloat16);
             }
             run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
         }
@@ -544,7 +552,7 @@ int runBench(const BenchOptions& options) {
         pareto[i] = !dominated;
     }
     // The front on its own, per level in order of time, for the plots to draw as one line.
-    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance,tail");
+    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance,tail,reconstruct");
     {
         std::vector<std::size_t> front;
         for (std::size_t i = 0; i < rows.size(); ++i)
@@ -557,7 +565,8 @@ int runBench(const BenchOptions& options) {
         for (std::size_t i : front)
             paretoCsv.row(rows[i].level, fmt(rows[i].m.total.median), fmt(rows[i].m.error.relRmse),
                           rows[i].basis, rows[i].k, rows[i].depth, rows[i].carry ? 1 : 0,
-                          fmt(rows[i].tolerance), rows[i].tail ? 1 : 0);
+                          fmt(rows[i].tolerance), rows[i].tail ? 1 : 0,
+                          reconstructPrecisionName(rows[i].reconstruct));
     }
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -573,21 +582,25 @@ int runBench(const BenchOptions& options) {
                     fmt(r.m.total.p90), error(r.m.error.relRmse), error(r.m.error.relMax),
                     error(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
                     pareto[i] ? 1 : 0, error(exact.error.relRmse), error(exact.update.median),
-                    error(basis.error.relRmse), error(basis.update.median), r.tail ? 1 : 0);
+                    error(basis.error.relRmse), error(basis.update.median), r.tail ? 1 : 0,
+                    reconstructPrecisionName(r.reconstruct));
     }
 
     // Scaling with level size, default settings.
     struct ScalingRow {
         int modules = 0, vertices = 0;
         Measured m;
+        Measured bf16; ///< the same with the reconstruction in bfloat16
     };
     std::vector<ScalingRow> scalingRows;
     for (int side : scaleSides) {
         const Level maze = randomMaze(side, side, 4242u + side);
         const Prepared p = prepare("maze", maze, kDefaultResolution, false);
         MrtSettings s;
-        const Measured m = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s,
-                                   side >= 32 ? repeats / 3 + 1 : repeats, 0);
+        const int reps = side >= 32 ? repeats / 3 + 1 : repeats;
+        const Measured m = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s, reps, 0);
+        s.reconstruct = ReconstructPrecision::BFloat16;
+        const Measured bf16 = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s, reps, 0);
         const double state =
             static_cast<double>(p.mesh->vertices().size()) * 3 * (8 + 4 + 4 + 8);
         auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
@@ -599,9 +612,10 @@ int runBench(const BenchOptions& options) {
                     fmt(m.propagate.median), fmt(m.reconstruct.median), fmt(pg),
                     fmt(gflops(m.work.propagate, m.propagate.median)), fmt(rg),
                     fmt(pg / peak.gflops), fmt(rg / peak.gflops),
-                    fmt(gflops(m.work.flops(), m.total.median)));
+                    fmt(gflops(m.work.flops(), m.total.median)), fmt(bf16.total.median),
+                    fmt(bf16.reconstruct.median));
         scalingRows.push_back({static_cast<int>(maze.cells.size()),
-                               static_cast<int>(p.mesh->vertices().size()), m});
+                               static_cast<int>(p.mesh->vertices().size()), m, bf16});
         tick();
     }
 
@@ -853,6 +867,7 @@ int runBench(const BenchOptions& options) {
             for (const Row& r : rows)
                 if (r.level == name && r.resolution == kDefaultResolution && r.basis == "hybrid" &&
                     r.k == 16 && r.tolerance == 1e-3 && r.tail && r.carry == (carry == 1) &&
+                    r.reconstruct == ReconstructPrecision::Float32 &&
                     shown.insert({name, r.depth, r.carry}).second)
                     md << "| " << name << " | " << r.depth << " | " << (r.carry ? "on" : "off")
                        << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
@@ -869,27 +884,53 @@ int runBench(const BenchOptions& options) {
                 for (const Row& r : rows)
                     if (r.level == name && r.resolution == kDefaultResolution && !r.isDefault &&
                         r.basis == "hybrid" && r.k == 16 && r.depth == 2 && r.carry &&
-                        r.tolerance == tol && r.tail == tail) {
+                        r.tolerance == tol && r.tail == tail &&
+                        r.reconstruct == ReconstructPrecision::Float32) {
                         md << "| " << name << " | " << fmt(tol) << " | " << (tail ? "on" : "off")
                            << " | " << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
                            << fmt(r.m.error.meanBias) << " | " << fmt(r.m.total.median) << " |\n";
                         break;
                     }
+    md << "\n## Reconstruction precision (hybrid, k 16, resolution 8)\n\n"
+       << "The reconstruction at every vertex in float, or with its operator and the cells' "
+          "state rounded to bfloat16 and the sums in float (MrtSettings::reconstruct, "
+          "`--reconstruct bf16`); the bounce loop is the same either way.\n\n"
+       << "| level | depth | reconstruct | iterations | rel_rmse | mean_bias | relight ms | "
+          "reconstruct ms |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& name : levelNames)
+        for (int depth : {1, 2})
+            for (ReconstructPrecision precision :
+                 {ReconstructPrecision::Float32, ReconstructPrecision::BFloat16})
+                for (const Row& r : rows)
+                    if (r.level == name && r.resolution == kDefaultResolution && !r.isDefault &&
+                        r.basis == "hybrid" && r.k == 16 && r.depth == depth && r.carry &&
+                        r.tolerance == 1e-3 && r.tail && r.reconstruct == precision) {
+                        md << "| " << name << " | " << depth << " | "
+                           << reconstructPrecisionName(precision) << " | " << r.m.iterations
+                           << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
+                           << " | " << fmt(r.m.total.median) << " | "
+                           << fmt(r.m.reconstruct.median) << " |\n";
+                        break;
+                    }
     md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
-    md << "| level | basis | k | depth | carry | bounce tolerance | tail | relight ms | rel_rmse |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    md << "| level | basis | k | depth | carry | bounce tolerance | tail | reconstruct | relight ms "
+          "| rel_rmse |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (pareto[i])
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].tolerance) << " | " << (rows[i].tail ? "on" : "off") << " | "
+               << reconstructPrecisionName(rows[i].reconstruct) << " | "
                << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Full relight against level size (random perfect mazes, default settings)\n\n"
        << "Stage throughput in GFLOP/s (the projection counts only the columns with direct "
           "light, as run) and as a fraction of the FMA peak above.\n\n"
        << "| modules | vertices | relight ms | project | propagate | reconstruct | iterations | "
-          "project GFLOP/s | of peak | propagate GFLOP/s | reconstruct GFLOP/s | of peak |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+          "project GFLOP/s | of peak | propagate GFLOP/s | reconstruct GFLOP/s | of peak | "
+          "relight ms, bf16 reconstruction | its reconstruct |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const ScalingRow& r : scalingRows) {
         auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
         const double pg = gflops(r.m.work.project, r.m.project.median);
@@ -899,7 +940,8 @@ int runBench(const BenchOptions& options) {
            << fmt(r.m.reconstruct.median) << " | " << r.m.iterations << " | " << fmt(pg) << " | "
            << fmt(100 * pg / peak.gflops) << " % | "
            << fmt(gflops(r.m.work.propagate, r.m.propagate.median)) << " | " << fmt(rg) << " | "
-           << fmt(100 * rg / peak.gflops) << " % |\n";
+           << fmt(100 * rg / peak.gflops) << " % | " << fmt(r.bf16.total.median) << " | "
+           << fmt(r.bf16.reconstruct.median) << " |\n";
     }
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
        << "Median of " << std::min(quick ? 3 : 11, repeats)

@@ -40,6 +40,7 @@ struct SolveOptions {
     bool noCarry = false; ///< MRT: cut free flight off at `depth` (CEDEC's truncation)
     double bounceTolerance = 1e-3; ///< MRT bounce loop: stop when the fields change less
     std::string probeDirect = "exact"; ///< probes: their cell's direct light, exact or basis
+    std::string reconstruct = "fp32";  ///< MRT: the reconstruction's arithmetic, fp32 or bf16
     bool compare = false; ///< also run the reference and report the error
     CacheOptions cache;
 };
@@ -87,6 +88,7 @@ struct RenderOptions {
     std::string basis;
     double tolerance = 0;
     std::string probeDirect; ///< "exact" or "basis" (light probes)
+    std::string reconstruct; ///< "fp32" or "bf16" (MRT reconstruction)
 };
 
 /// Options of `mrt script`.

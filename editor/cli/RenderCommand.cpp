@@ -57,6 +57,8 @@ int runRender(const RenderOptions& options) {
         settings->tolerance = options.tolerance;
     if (!options.probeDirect.empty())
         settings->probeDirect = options.probeDirect;
+    if (!options.reconstruct.empty())
+        settings->reconstruct = options.reconstruct;
 
     auto t = Clock::now();
     Relighter relighter;

@@ -166,6 +166,7 @@ int runSolve(const SolveOptions& options) {
         settings.depth = options.depth;
         settings.carry = !options.noCarry;
         settings.tolerance = options.bounceTolerance;
+        settings.reconstruct = *reconstructPrecisionFromName(options.reconstruct);
         const MrtSolver solver(level, mesh, cache, settings, [&](const std::string& line) {
             bar.finish();
             std::fprintf(stderr, "mrt: %s\n", line.c_str());
@@ -227,6 +228,7 @@ int runSolve(const SolveOptions& options) {
                    {"converged", bounceConverged},
                    {"bounce_tolerance", options.bounceTolerance},
                    {"probe_direct", options.probeDirect},
+                   {"reconstruct", options.reconstruct},
                    {"variants", variantCount},
                    {"links", {{"neighbour", neighbourLinks}, {"through", throughLinks}}},
                    {"cache",

@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
                          "light from every vertex (exact) or through the basis (basis, faster)")
         ->check(CLI::IsMember({"exact", "basis"}))
         ->capture_default_str();
+    solveCmd->add_option("--reconstruct", solve.reconstruct,
+                         "MRT: the reconstruction at every vertex in float (fp32) or with its "
+                         "operator and the cells' state in bfloat16 (bf16, about 2x faster)")
+        ->check(CLI::IsMember({"fp32", "bf16"}))
+        ->capture_default_str();
     solveCmd->add_flag("--compare", solve.compare,
                        "With --method mrt: also run the reference and report the error");
     addCacheFlags(*solveCmd, solve.cache);
@@ -132,6 +137,9 @@ int main(int argc, char** argv) {
     renderCmd->add_option("--probe-direct", render.probeDirect,
                           "Light probes: their cell's direct light, exact or basis")
         ->check(CLI::IsMember({"exact", "basis"}));
+    renderCmd->add_option("--reconstruct", render.reconstruct,
+                          "MRT: the reconstruction in fp32 or bf16")
+        ->check(CLI::IsMember({"fp32", "bf16"}));
 #endif
 
     try {

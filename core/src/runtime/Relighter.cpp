@@ -100,6 +100,12 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
             return Error{context + ".probe_direct: expected \"exact\" or \"basis\""};
         base.probeDirect = d.get<std::string>();
     }
+    if (json.contains("reconstruct")) {
+        const Json& r = json["reconstruct"];
+        if (!r.is_string() || !reconstructPrecisionFromName(r.get<std::string>()))
+            return Error{context + ".reconstruct: expected \"fp32\" or \"bf16\""};
+        base.reconstruct = r.get<std::string>();
+    }
     return base;
 }
 
@@ -116,7 +122,11 @@ Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
     const auto basis = basisTypeFromName(settings.basis);
     if (!basis)
         return Error{"unknown basis \"" + settings.basis + "\""};
+    const auto reconstruct = reconstructPrecisionFromName(settings.reconstruct);
+    if (!reconstruct)
+        return Error{"unknown reconstruct precision \"" + settings.reconstruct + "\""};
     MrtSettings mrt;
+    mrt.reconstruct = *reconstruct;
     mrt.basis = *basis;
     mrt.k = settings.k;
     mrt.depth = settings.depth;
@@ -315,11 +325,11 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
     char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s",
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
                   settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance,
                   settings.bounceTolerance, settings.localUpdate ? 1 : 0,
-                  settings.updateTolerance, dir.c_str());
+                  settings.updateTolerance, settings.reconstruct.c_str(), dir.c_str());
     // The probe settings are not the solver's: a change of them rebuilds only the probes.
     const std::string fullKey =
         layout + lightsKey(level.lights) + settingsText + " probes " + settings.probeDirect;

@@ -37,11 +37,14 @@ struct RelightSettings {
     /// Light probes: how they see their cell's reflected direct light, "exact" or "basis"
     /// (ProbeDirect in ProbeOperators.h: basis is 2-4x faster, and less accurate).
     std::string probeDirect = "exact";
+    /// MRT: the reconstruction's arithmetic, "fp32" or "bf16" (MrtSettings::reconstruct).
+    std::string reconstruct = "fp32";
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
 /// Overlay the keys of `json` ("method", "resolution", "k", "depth", "carry", "basis",
-/// "tolerance", "bounce_tolerance", "local_update", "update_tolerance", "probe_direct")
+/// "tolerance", "bounce_tolerance", "local_update", "update_tolerance", "probe_direct",
+/// "reconstruct")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
