@@ -42,7 +42,7 @@ set output 'scaling.png'
 set title 'Full relight against level size'
 set xlabel 'modules'
 set ylabel 'ms (median)'
-plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', 'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'
+plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', 'scaling.csv' using 1:19 skip 1 with linespoints title 'relight, bf16 reconstruction', 'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'
 unset logscale y
 set output 'precompute.png'
 set title 'Precompute, five module types'

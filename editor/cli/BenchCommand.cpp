@@ -999,6 +999,8 @@ int runBench(const BenchOptions& options) {
        << "plot 'scaling.csv' using " << scaling.column("modules").substr(1) << ":"
        << scaling.column("total_ms").substr(1)
        << " skip 1 with linespoints title 'relight', 'scaling.csv' using "
+       << scaling.column("modules").substr(1) << ":" << scaling.column("bf16_total_ms").substr(1)
+       << " skip 1 with linespoints title 'relight, bf16 reconstruction', 'scaling.csv' using "
        << scaling.column("modules").substr(1) << ":(" << scaling.column("modules")
        << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
     gp << "unset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
