@@ -56,10 +56,12 @@ TEST(MrtUpdate, NothingChangedWritesNothing) {
     EXPECT_EQ(again.indirect, first.indirect); // bit for bit: nothing was written
 }
 
-TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
-    // Without exchange a cell's light is its own: updating one cell is the whole answer.
+namespace {
+
+/// At depth 0, cell 2's direct light doubled: the update from the last answer's state, and
+/// the whole relight of the brighter light, with `settings` (depth set to 0).
+std::pair<MrtResult, MrtResult> updateOneCellAlone(MrtSettings settings) {
     Scene s;
-    MrtSettings settings;
     settings.depth = 0;
     const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
     MrtSolver::WarmState state;
@@ -68,33 +70,28 @@ TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
     const std::vector<Vec3> brighter = s.brighterIn(cell);
     MrtSolver::Change change = s.unchanged();
     change.directChanged[cell] = 1;
-    const MrtResult updated =
+    MrtResult updated =
         solver.update(brighter, false, false, nullptr, change, before.indirect, state);
+    return {std::move(updated), solver.relight(brighter, false, false)};
+}
+
+} // namespace
+
+TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
+    // Without exchange a cell's light is its own: updating one cell is the whole answer.
+    const auto [updated, whole] = updateOneCellAlone(MrtSettings{});
     EXPECT_EQ(updated.cellsUpdated, 1);
-    EXPECT_EQ(updated.updatedCells, std::vector<int>{cell});
-    const MrtResult whole = solver.relight(brighter, false, false);
+    EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
     EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
 }
 
 TEST(MrtUpdate, BFloat16UpdateReconstructsAsTheRelightDoes) {
-    // At depth 0 an update of one cell is the whole answer, so with the reconstruction in
-    // bfloat16 the update must multiply as the relight does: the float product of the
-    // update's old path differs from it by the rounding, about 1e-3.
-    Scene s;
+    // So with the reconstruction in bfloat16 the update must multiply as the relight does:
+    // the float product of the update's old path differs from it by the rounding, about 1e-3.
     MrtSettings settings;
-    settings.depth = 0;
     settings.reconstruct = ReconstructPrecision::BFloat16;
-    const MrtSolver solver(s.level, s.mesh, test::sharedCache(kResolution), settings);
-    MrtSolver::WarmState state;
-    const MrtResult before = solver.relight(s.direct, false, false, nullptr, {}, &state);
-    const int cell = 2;
-    const std::vector<Vec3> brighter = s.brighterIn(cell);
-    MrtSolver::Change change = s.unchanged();
-    change.directChanged[cell] = 1;
-    const MrtResult updated =
-        solver.update(brighter, false, false, nullptr, change, before.indirect, state);
-    EXPECT_EQ(updated.updatedCells, std::vector<int>{cell});
-    const MrtResult whole = solver.relight(brighter, false, false);
+    const auto [updated, whole] = updateOneCellAlone(settings);
+    EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
     EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
 }
 

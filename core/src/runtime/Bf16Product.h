@@ -106,17 +106,6 @@ template <int R, int C, bool Masked>
         }
 }
 
-template <int R, int C, bool Masked>
-void lastColumns(int rest, const std::uint16_t* a, int pairs, const std::uint32_t* b,
-                 Eigen::Index ldb, float* out, Eigen::Index ldo, int last) {
-    if constexpr (C > 0) {
-        if (rest == C)
-            columns<R, C, Masked>(a, pairs, b, ldb, out, ldo, last);
-        else
-            lastColumns<R, C - 1, Masked>(rest, a, pairs, b, ldb, out, ldo, last);
-    }
-}
-
 template <int R, bool Masked>
 void rowBlock(const std::uint16_t* a, int pairs, const std::uint32_t* b, Eigen::Index ldb,
               float* out, Eigen::Index ldo, Eigen::Index cols, int last) {
@@ -125,8 +114,9 @@ void rowBlock(const std::uint16_t* a, int pairs, const std::uint32_t* b, Eigen::
     for (; j + C <= cols; j += C)
         columns<R, C, Masked>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
     if (j < cols)
-        lastColumns<R, C - 1, Masked>(static_cast<int>(cols - j), a, pairs, b + j * ldb, ldb,
-                                      out + j * ldo, ldo, last);
+        small_product::withColumnCount<C - 1>(static_cast<int>(cols - j), [&]<int N>() {
+            columns<R, N, Masked>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
+        });
 }
 
 } // namespace detail

@@ -61,17 +61,17 @@ template <int R, int C, bool Masked, bool Add>
         }
 }
 
-/// The last `rest` (1 to C) columns of a row block, all in one pass over A: one column at a
-/// time would read A again for each, with one FMA per load (the bounce loop's runs of 8
-/// columns over a 32-row exchange leave 2 after 6).
-template <int R, int C, bool Masked, bool Add>
-void lastColumns(int rest, const float* a, Eigen::Index lda, int inner, const float* b,
-                 Eigen::Index ldb, float* out, Eigen::Index ldo, int last) {
-    if constexpr (C > 0) {
-        if (rest == C)
-            columns<R, C, Masked, Add>(a, lda, inner, b, ldb, out, ldo, last);
+/// body.template operator()<N>() with N == count, for a count from 1 to Max known only at run
+/// time: a row block's last columns go in one pass over A, as one tile of that many, where
+/// one column at a time would read A again for each with one FMA per load (the bounce loop's
+/// runs of 8 columns over a 32-row exchange leave 2 after 6).
+template <int Max, typename Body>
+[[gnu::always_inline]] inline void withColumnCount(int count, Body&& body) {
+    if constexpr (Max > 0) {
+        if (count == Max)
+            body.template operator()<Max>();
         else
-            lastColumns<R, C - 1, Masked, Add>(rest, a, lda, inner, b, ldb, out, ldo, last);
+            withColumnCount<Max - 1>(count, body);
     }
 }
 
@@ -85,8 +85,9 @@ void rowBlock(const float* a, Eigen::Index lda, int inner, const float* b, Eigen
     for (; j + C <= cols; j += C)
         columns<R, C, Masked, Add>(a, lda, inner, b + j * ldb, ldb, out + j * ldo, ldo, last);
     if (j < cols)
-        lastColumns<R, C - 1, Masked, Add>(static_cast<int>(cols - j), a, lda, inner,
-                                           b + j * ldb, ldb, out + j * ldo, ldo, last);
+        withColumnCount<C - 1>(static_cast<int>(cols - j), [&]<int N>() {
+            columns<R, N, Masked, Add>(a, lda, inner, b + j * ldb, ldb, out + j * ldo, ldo, last);
+        });
 }
 
 /// Depth of one pass over a row block: 64 rows x 128 floats of A is 32 KB, which stays in
