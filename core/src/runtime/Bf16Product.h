@@ -143,8 +143,9 @@ void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
         auto* to = reinterpret_cast<std::uint16_t*>(pairsOfB.data() + c * ldb);
         int i = 0;
         for (; i + 16 <= a.inner; i += 16)
-            _mm256_storeu_si256(reinterpret_cast<__m256i*>(to + i),
-                                std::bit_cast<__m256i>(_mm512_cvtneps_pbh(_mm512_loadu_ps(from + i))));
+            _mm256_storeu_si256(
+                reinterpret_cast<__m256i*>(to + i),
+                std::bit_cast<__m256i>(_mm512_cvtneps_pbh(_mm512_loadu_ps(from + i))));
         for (; i < a.inner; ++i)
             to[i] = fromFloat(from[i]);
         if (a.inner % 2 != 0)
@@ -157,13 +158,14 @@ void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
         const int last = std::min(16, a.rows - 16 * (top + vectors - 1)); // rows in the last
         const std::uint16_t* at = a.data.data() + static_cast<std::size_t>(top) * a.pairs * 32;
         float* ot = o + 16 * top;
+        const std::uint32_t* bp = pairsOfB.data();
         auto run = [&](auto masked) {
             constexpr bool M = decltype(masked)::value;
             switch (vectors) {
-            case 1: detail::rowBlock<1, M>(at, a.pairs, pairsOfB.data(), ldb, ot, ldo, cols, last); break;
-            case 2: detail::rowBlock<2, M>(at, a.pairs, pairsOfB.data(), ldb, ot, ldo, cols, last); break;
-            case 3: detail::rowBlock<3, M>(at, a.pairs, pairsOfB.data(), ldb, ot, ldo, cols, last); break;
-            default: detail::rowBlock<4, M>(at, a.pairs, pairsOfB.data(), ldb, ot, ldo, cols, last); break;
+            case 1: detail::rowBlock<1, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            case 2: detail::rowBlock<2, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            case 3: detail::rowBlock<3, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            default: detail::rowBlock<4, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
             }
         };
         if (last == 16)

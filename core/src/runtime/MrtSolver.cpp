@@ -187,9 +187,10 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ch.exchange = exchange.cast<float>();
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
-            if (settings.reconstruct == ReconstructPrecision::BFloat16)
-                ch.reconstructBf16 = bf16::pack(settings.depth > 0 ? ch.reconstruct
-                                                                   : Eigen::MatrixXf(ch.reconstruct.leftCols(k)));
+            if (settings.reconstruct == ReconstructPrecision::BFloat16) // without exchange: R
+                ch.reconstructBf16 = bf16::pack(settings.depth > 0
+                                                    ? ch.reconstruct
+                                                    : Eigen::MatrixXf(ch.reconstruct.leftCols(k)));
         }
         group.ops = ops;
         if (linkCache) {
