@@ -395,7 +395,7 @@ TEST(MrtPropagation, Bf16ReconstructionStaysWithinItsRoundingOfTheFloatAnswer) {
     // MrtUpdate.BFloat16UpdateReconstructsAsTheRelightDoes covers the update path.
     const LitLevel& lit = maze8();
     MrtSettings fp32 = atDepth(2), bf16 = atDepth(2);
-    bf16.reconstruct = ReconstructPrecision::BFloat16;
+    bf16.reconstruct = Precision::BFloat16;
     const MrtSolver solver32(lit.level, *lit.mesh, sharedCache(), fp32);
     const MrtSolver solver16(lit.level, *lit.mesh, sharedCache(), bf16);
     const MrtResult a = solver32.relight(lit.direct), b = solver16.relight(lit.direct);
@@ -407,6 +407,33 @@ TEST(MrtPropagation, Bf16ReconstructionStaysWithinItsRoundingOfTheFloatAnswer) {
     EXPECT_GT(e.relRmse, 0); // it does round
     EXPECT_LT(e.relRmse, 1e-2);
     EXPECT_LT(std::abs(e.meanBias), 1e-3);
+}
+
+TEST(MrtPropagation, Bf16ProjectionStaysWithinItsRoundingOfTheFloatAnswer) {
+    // The projection in bfloat16 rounds the direct light at the vertices and [P; Q + G P]
+    // before the bounce loop, which is linear and float: the answer moves by what the
+    // rounding does to the projected light, carried through the loop. Each rounding is at
+    // most 2^-9 of a value and they fall on either side, so a cell's hundreds of vertices
+    // average them out: measured on maze8 (resolution 4) 1.4e-3 of the float answer at
+    // depth 0 (rel_max 2.2e-2) and 6.7e-4 at depth 2, where the loop's light from other
+    // cells averages more. Bound 2e-3: half of one unit of bfloat16 rounding (2^-8), below
+    // what the reconstruction's rounding moves (3.6e-3, above).
+    const LitLevel& lit = maze8();
+    for (int depth : {0, 2}) {
+        MrtSettings fp32 = atDepth(depth), bf16 = atDepth(depth);
+        bf16.project = Precision::BFloat16;
+        const MrtSolver solver32(lit.level, *lit.mesh, sharedCache(), fp32);
+        const MrtSolver solver16(lit.level, *lit.mesh, sharedCache(), bf16);
+        const MrtResult a = solver32.relight(lit.direct), b = solver16.relight(lit.direct);
+        const LightingError e = compareLighting(*lit.mesh, b.indirect, a.indirect);
+        std::printf("maze8, depth %d, bf16 projection against fp32: rel_rmse %.2e, rel_max "
+                    "%.2e, mean bias %+.2e, iterations %d / %d\n",
+                    depth, e.relRmse, e.relMax, e.meanBias, b.iterations, a.iterations);
+        EXPECT_GT(e.relRmse, 0) << depth; // it does round
+        EXPECT_LT(e.relRmse, 2e-3) << depth;
+        EXPECT_LT(std::abs(e.meanBias), 1e-3) << depth;
+        EXPECT_LE(std::abs(b.iterations - a.iterations), 1) << depth;
+    }
 }
 
 TEST(MrtPropagation, StreamingStoresWriteTheSameAnswer) {

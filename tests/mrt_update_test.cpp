@@ -89,7 +89,17 @@ TEST(MrtUpdate, BFloat16UpdateReconstructsAsTheRelightDoes) {
     // So with the reconstruction in bfloat16 the update must multiply as the relight does:
     // the float product of the update's old path differs from it by the rounding, about 1e-3.
     MrtSettings settings;
-    settings.reconstruct = ReconstructPrecision::BFloat16;
+    settings.reconstruct = Precision::BFloat16;
+    const auto [updated, whole] = updateOneCellAlone(settings);
+    EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
+    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+}
+
+TEST(MrtUpdate, BFloat16UpdateProjectsAsTheRelightDoes) {
+    // And with the projection in bfloat16 it must round the changed cell's direct light as
+    // the relight does: the update's old float product (Eigen's) differed by about 1e-3.
+    MrtSettings settings;
+    settings.project = Precision::BFloat16;
     const auto [updated, whole] = updateOneCellAlone(settings);
     EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
     EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);

@@ -412,35 +412,45 @@ TEST(Relighter, ProbeDirectSettingChoosesHowProbesSeeDirectLight) {
     EXPECT_NE(exact->probes->shData(), basis->probes->shData());
 }
 
-TEST(Relighter, ReconstructSettingChoosesTheReconstructionsArithmetic) {
-    // "reconstruct" in a level's settings: read from JSON (a bad value names the key), and a
-    // change rebuilds the solver (its packed operators) and gives what a solver built with
-    // the setting gives, bit for bit.
-    auto parsed = relightSettingsFromJson(Json{{"reconstruct", "bf16"}}, "level.json: settings",
-                                          mrtSettings());
-    ASSERT_TRUE(parsed) << parsed.error();
-    EXPECT_EQ(parsed->reconstruct, "bf16");
-    EXPECT_EQ(mrtSettingsOf(*parsed)->reconstruct, ReconstructPrecision::BFloat16);
-    const auto bad = relightSettingsFromJson(Json{{"reconstruct", "fp16"}}, "level.json: settings");
-    ASSERT_FALSE(bad);
-    EXPECT_EQ(bad.error(), "level.json: settings.reconstruct: expected \"fp32\" or \"bf16\"");
-    RelightSettings unknown = mrtSettings();
-    unknown.reconstruct = "fp16";
-    Relighter refused;
-    const Level level = test::smallMaze();
-    const auto error = refused.relight(level, unknown);
-    ASSERT_FALSE(error);
-    EXPECT_EQ(error.error(), "unknown reconstruct precision \"fp16\"");
+TEST(Relighter, PrecisionSettingsChooseTheVertexProductsArithmetic) {
+    // "reconstruct" and "project" in a level's settings: read from JSON (a bad value names
+    // the key), and a change rebuilds the solver (its packed operators) and gives what a
+    // solver built with the setting gives, bit for bit.
+    struct Key {
+        const char* name;
+        std::string RelightSettings::*text;
+        Precision MrtSettings::*precision;
+    };
+    for (const Key& key : {Key{"reconstruct", &RelightSettings::reconstruct, &MrtSettings::reconstruct},
+                           Key{"project", &RelightSettings::project, &MrtSettings::project}}) {
+        SCOPED_TRACE(key.name);
+        auto parsed = relightSettingsFromJson(Json{{key.name, "bf16"}}, "level.json: settings",
+                                              mrtSettings());
+        ASSERT_TRUE(parsed) << parsed.error();
+        EXPECT_EQ((*parsed).*key.text, "bf16");
+        EXPECT_EQ((*mrtSettingsOf(*parsed)).*key.precision, Precision::BFloat16);
+        const auto bad = relightSettingsFromJson(Json{{key.name, "fp16"}}, "level.json: settings");
+        ASSERT_FALSE(bad);
+        EXPECT_EQ(bad.error(), std::string("level.json: settings.") + key.name +
+                                   ": expected \"fp32\" or \"bf16\"");
+        RelightSettings unknown = mrtSettings();
+        unknown.*key.text = "fp16";
+        Relighter refused;
+        const Level level = test::smallMaze();
+        const auto error = refused.relight(level, unknown);
+        ASSERT_FALSE(error);
+        EXPECT_EQ(error.error(), std::string("unknown ") + key.name + " precision \"fp16\"");
 
-    Relighter live;
-    const auto fp32 = *live.relight(level, mrtSettings());
-    const auto bf16 = *live.relight(level, *parsed);
-    EXPECT_EQ(bf16->plan["solver"], "rebuilt");
-    const LevelMesh mesh(level, 4);
-    ModuleCache cache(mrtSettings().cacheDir, PrecomputeSettings{4, level.cellSize});
-    const MrtSolver solver(level, mesh, cache, *mrtSettingsOf(*parsed));
-    const MrtResult own = solver.relight(bf16->direct);
-    EXPECT_EQ(own.indirect, bf16->indirect);
-    EXPECT_NE(fp32->indirect, bf16->indirect);
+        Relighter live;
+        const auto fp32 = *live.relight(level, mrtSettings());
+        const auto bf16 = *live.relight(level, *parsed);
+        EXPECT_EQ(bf16->plan["solver"], "rebuilt");
+        const LevelMesh mesh(level, 4);
+        ModuleCache cache(mrtSettings().cacheDir, PrecomputeSettings{4, level.cellSize});
+        const MrtSolver solver(level, mesh, cache, *mrtSettingsOf(*parsed));
+        const MrtResult own = solver.relight(bf16->direct);
+        EXPECT_EQ(own.indirect, bf16->indirect);
+        EXPECT_NE(fp32->indirect, bf16->indirect);
+    }
 }
 

@@ -50,11 +50,16 @@ void GiPanel::draw(EditorApp& app) {
     int probeDirect = s.probeDirect == "basis" ? 1 : 0;
     if (ImGui::Combo("probe direct", &probeDirect, "exact\0basis\0"))
         setSetting(app, "probe_direct", probeDirect == 1 ? "basis" : "exact");
-    // The reconstruction at every vertex in float, or in bfloat16 (about 2x faster; moves the
-    // answer by its rounding, 0.4 % on maze8: README, Reconstruction precision).
-    int reconstruct = s.reconstruct == "bf16" ? 1 : 0;
-    if (ImGui::Combo("reconstruct", &reconstruct, "fp32\0bf16\0"))
-        setSetting(app, "reconstruct", reconstruct == 1 ? "bf16" : "fp32");
+    // The per-vertex products in float, or in bfloat16 (the reconstruction about 2x faster,
+    // the projection 1.2-1.4x; together they move the answer by their rounding, 0.2 % on
+    // maze8: README, Vertex products in bfloat16).
+    auto precisionCombo = [&](const char* key, const std::string& value) {
+        int bf16 = value == "bf16" ? 1 : 0;
+        if (ImGui::Combo(key, &bf16, "fp32\0bf16\0"))
+            setSetting(app, key, bf16 == 1 ? "bf16" : "fp32");
+    };
+    precisionCombo("reconstruct", s.reconstruct);
+    precisionCombo("project", s.project);
     float logTol = float(std::log10(s.tolerance));
     if (ImGui::SliderFloat("log10 tolerance", &logTol, -8.0f, -1.0f, "%.1f"))
         setSetting(app, "tolerance", std::pow(10.0, double(logTol)));

@@ -435,10 +435,10 @@ int runBench(const BenchOptions& options) {
                                                 : std::vector<int>{630, 1260, 2520, 5040};
 
     // Steps for the progress bar: levels x (sweep + tessellations + tolerances + the two
-    // bfloat16 reconstructions), scaling, precompute runs, peak.
+    // bfloat16 reconstructions and the two with the projection too), scaling, precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             depths.size() + resolutions.size() +
-                                                            2 * tolerances.size() + 2) +
+                                                            2 * tolerances.size() + 4) +
                                        scaleSides.size() + sampleCounts.size() +
                                        resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
@@ -448,12 +448,13 @@ int runBench(const BenchOptions& options) {
     Csv relight("level,resolution,basis,k,depth,carry,bounce_tolerance,iterations,project_ms,"
                 "propagate_ms,reconstruct_ms,total_ms,total_p10_ms,total_p90_ms,rel_rmse,"
                 "rel_max,mean_bias,gflops,fraction_of_peak,pareto,probe_rel_rmse,probe_ms,"
-                "probe_basis_rel_rmse,probe_basis_ms,tail,reconstruct");
+                "probe_basis_rel_rmse,probe_basis_ms,tail,reconstruct,project");
     Csv referenceCsv("level,resolution,modules,vertices,reference_ms,direct_ms");
     Csv scaling("modules,vertices,total_ms,total_p10_ms,total_p90_ms,iterations,build_ms,"
                 "operator_bytes,state_bytes,project_ms,propagate_ms,reconstruct_ms,"
                 "project_gflops,propagate_gflops,reconstruct_gflops,project_fraction_of_peak,"
-                "reconstruct_fraction_of_peak,total_gflops,bf16_total_ms,bf16_reconstruct_ms");
+                "reconstruct_fraction_of_peak,total_gflops,bf16_total_ms,bf16_reconstruct_ms,"
+                "bf16_both_total_ms,bf16_both_project_ms,bf16_both_reconstruct_ms");
     Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
                    "cache_bytes");
 
@@ -466,11 +467,14 @@ int runBench(const BenchOptions& options) {
         int resolution, k, depth;
         bool carry;
         bool tail; ///< the bounce loop's tail estimate (MrtSettings::tail)
-        ReconstructPrecision reconstruct;
+        Precision reconstruct, project;
         std::string basis;
         double tolerance;
         Measured m;
         bool isDefault; ///< the default configuration (summary table)
+        bool inFloat() const { ///< both per-vertex products in float (the sweeps' rows)
+            return reconstruct == Precision::Float32 && project == Precision::Float32;
+        }
     };
     std::vector<Row> rows;
     std::map<std::pair<std::string, int>, std::pair<double, std::size_t>> refInfo;
@@ -500,7 +504,8 @@ int runBench(const BenchOptions& options) {
             ModuleCache& cache = cacheFor(resolution, level->cellSize);
             auto run = [&](BasisType basis, int k, int depth, double tolerance, bool carry,
                            bool isDefault, bool tail = true,
-                           ReconstructPrecision reconstruct = ReconstructPrecision::Float32) {
+                           Precision reconstruct = Precision::Float32,
+                           Precision project = Precision::Float32) {
                 MrtSettings s;
                 s.basis = basis;
                 s.k = k;
@@ -509,7 +514,8 @@ int runBench(const BenchOptions& options) {
                 s.tolerance = tolerance;
                 s.tail = tail;
                 s.reconstruct = reconstruct;
-                rows.push_back({name, resolution, k, depth, carry, tail, reconstruct,
+                s.project = project;
+                rows.push_back({name, resolution, k, depth, carry, tail, reconstruct, project,
                                 basisTypeName(basis), tolerance,
                                 measure(p, cache, s, repeats, probeRepeats), isDefault});
                 tick();
@@ -525,11 +531,12 @@ int runBench(const BenchOptions& options) {
                 for (double tol : tolerances)
                     for (bool tail : {true, false})
                         run(BasisType::Hybrid, 16, 2, tol, true, false, tail);
-                // The reconstruction in bfloat16, at depths 1 and 2 (their float rows are in
-                // the depth sweep above).
-                for (int depth : {1, 2})
-                    run(BasisType::Hybrid, 16, depth, 1e-3, true, false, true,
-                        ReconstructPrecision::BFloat16);
+                // The reconstruction in bfloat16, then the projection too, at depths 1 and 2
+                // (their float rows are in the depth sweep above).
+                for (Precision project : {Precision::Float32, Precision::BFloat16})
+                    for (int depth : {1, 2})
+                        run(BasisType::Hybrid, 16, depth, 1e-3, true, false, true,
+                            Precision::BFloat16, project);
             }
             run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
         }
@@ -552,7 +559,8 @@ int runBench(const BenchOptions& options) {
         pareto[i] = !dominated;
     }
     // The front on its own, per level in order of time, for the plots to draw as one line.
-    Csv paretoCsv("level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance,tail,reconstruct");
+    Csv paretoCsv(
+        "level,total_ms,rel_rmse,basis,k,depth,carry,bounce_tolerance,tail,reconstruct,project");
     {
         std::vector<std::size_t> front;
         for (std::size_t i = 0; i < rows.size(); ++i)
@@ -566,7 +574,7 @@ int runBench(const BenchOptions& options) {
             paretoCsv.row(rows[i].level, fmt(rows[i].m.total.median), fmt(rows[i].m.error.relRmse),
                           rows[i].basis, rows[i].k, rows[i].depth, rows[i].carry ? 1 : 0,
                           fmt(rows[i].tolerance), rows[i].tail ? 1 : 0,
-                          reconstructPrecisionName(rows[i].reconstruct));
+                          precisionName(rows[i].reconstruct), precisionName(rows[i].project));
     }
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -583,14 +591,15 @@ int runBench(const BenchOptions& options) {
                     error(r.m.error.meanBias), fmt(gflops), fmt(gflops / peak.gflops),
                     pareto[i] ? 1 : 0, error(exact.error.relRmse), error(exact.update.median),
                     error(basis.error.relRmse), error(basis.update.median), r.tail ? 1 : 0,
-                    reconstructPrecisionName(r.reconstruct));
+                    precisionName(r.reconstruct), precisionName(r.project));
     }
 
     // Scaling with level size, default settings.
     struct ScalingRow {
         int modules = 0, vertices = 0;
         Measured m;
-        Measured bf16; ///< the same with the reconstruction in bfloat16
+        Measured bf16;     ///< the same with the reconstruction in bfloat16
+        Measured bf16Both; ///< ... and the projection too
     };
     std::vector<ScalingRow> scalingRows;
     for (int side : scaleSides) {
@@ -599,8 +608,11 @@ int runBench(const BenchOptions& options) {
         MrtSettings s;
         const int reps = side >= 32 ? repeats / 3 + 1 : repeats;
         const Measured m = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s, reps, 0);
-        s.reconstruct = ReconstructPrecision::BFloat16;
+        s.reconstruct = Precision::BFloat16;
         const Measured bf16 = measure(p, cacheFor(kDefaultResolution, maze.cellSize), s, reps, 0);
+        s.project = Precision::BFloat16;
+        const Measured bf16Both =
+            measure(p, cacheFor(kDefaultResolution, maze.cellSize), s, reps, 0);
         const double state =
             static_cast<double>(p.mesh->vertices().size()) * 3 * (8 + 4 + 4 + 8);
         auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
@@ -613,9 +625,10 @@ int runBench(const BenchOptions& options) {
                     fmt(gflops(m.work.propagate, m.propagate.median)), fmt(rg),
                     fmt(pg / peak.gflops), fmt(rg / peak.gflops),
                     fmt(gflops(m.work.flops(), m.total.median)), fmt(bf16.total.median),
-                    fmt(bf16.reconstruct.median));
+                    fmt(bf16.reconstruct.median), fmt(bf16Both.total.median),
+                    fmt(bf16Both.project.median), fmt(bf16Both.reconstruct.median));
         scalingRows.push_back({static_cast<int>(maze.cells.size()),
-                               static_cast<int>(p.mesh->vertices().size()), m, bf16});
+                               static_cast<int>(p.mesh->vertices().size()), m, bf16, bf16Both});
         tick();
     }
 
@@ -867,8 +880,7 @@ int runBench(const BenchOptions& options) {
             for (const Row& r : rows)
                 if (r.level == name && r.resolution == kDefaultResolution && r.basis == "hybrid" &&
                     r.k == 16 && r.tolerance == 1e-3 && r.tail && r.carry == (carry == 1) &&
-                    r.reconstruct == ReconstructPrecision::Float32 &&
-                    shown.insert({name, r.depth, r.carry}).second)
+                    r.inFloat() && shown.insert({name, r.depth, r.carry}).second)
                     md << "| " << name << " | " << r.depth << " | " << (r.carry ? "on" : "off")
                        << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
                        << " | " << r.m.iterations << " | " << fmt(r.m.total.median) << " |\n";
@@ -884,53 +896,60 @@ int runBench(const BenchOptions& options) {
                 for (const Row& r : rows)
                     if (r.level == name && r.resolution == kDefaultResolution && !r.isDefault &&
                         r.basis == "hybrid" && r.k == 16 && r.depth == 2 && r.carry &&
-                        r.tolerance == tol && r.tail == tail &&
-                        r.reconstruct == ReconstructPrecision::Float32) {
+                        r.tolerance == tol && r.tail == tail && r.inFloat()) {
                         md << "| " << name << " | " << fmt(tol) << " | " << (tail ? "on" : "off")
                            << " | " << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
                            << fmt(r.m.error.meanBias) << " | " << fmt(r.m.total.median) << " |\n";
                         break;
                     }
-    md << "\n## Reconstruction precision (hybrid, k 16, resolution 8)\n\n"
-       << "The reconstruction at every vertex in float, or with its operator and the cells' "
-          "state rounded to bfloat16 and the sums in float (MrtSettings::reconstruct, "
-          "`--reconstruct bf16`); the bounce loop is the same either way.\n\n"
-       << "| level | depth | reconstruct | iterations | rel_rmse | mean_bias | relight ms | "
-          "reconstruct ms |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    md << "\n## Vertex products in bfloat16 (hybrid, k 16, resolution 8)\n\n"
+       << "The reconstruction at every vertex, and the projection of the direct light, in "
+          "float or with the operator and the vectors it meets rounded to bfloat16 and the sums "
+          "in float (MrtSettings::reconstruct and ::project, `--reconstruct bf16 --project "
+          "bf16`); the bounce loop is the same either way.\n\n"
+       << "| level | depth | reconstruct | project | iterations | rel_rmse | mean_bias | "
+          "relight ms | project ms | reconstruct ms |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    const std::pair<Precision, Precision> precisions[] = {
+        {Precision::Float32, Precision::Float32},
+        {Precision::BFloat16, Precision::Float32},
+        {Precision::BFloat16, Precision::BFloat16}};
     for (const std::string& name : levelNames)
         for (int depth : {1, 2})
-            for (ReconstructPrecision precision :
-                 {ReconstructPrecision::Float32, ReconstructPrecision::BFloat16})
+            for (const auto& [reconstruct, project] : precisions)
                 for (const Row& r : rows)
                     if (r.level == name && r.resolution == kDefaultResolution && !r.isDefault &&
                         r.basis == "hybrid" && r.k == 16 && r.depth == depth && r.carry &&
-                        r.tolerance == 1e-3 && r.tail && r.reconstruct == precision) {
+                        r.tolerance == 1e-3 && r.tail && r.reconstruct == reconstruct &&
+                        r.project == project) {
                         md << "| " << name << " | " << depth << " | "
-                           << reconstructPrecisionName(precision) << " | " << r.m.iterations
-                           << " | " << fmt(r.m.error.relRmse) << " | " << fmt(r.m.error.meanBias)
-                           << " | " << fmt(r.m.total.median) << " | "
-                           << fmt(r.m.reconstruct.median) << " |\n";
+                           << precisionName(reconstruct) << " | " << precisionName(project)
+                           << " | " << r.m.iterations << " | " << fmt(r.m.error.relRmse) << " | "
+                           << fmt(r.m.error.meanBias) << " | " << fmt(r.m.total.median) << " | "
+                           << fmt(r.m.project.median) << " | " << fmt(r.m.reconstruct.median)
+                           << " |\n";
                         break;
                     }
     md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
-    md << "| level | basis | k | depth | carry | bounce tolerance | tail | reconstruct | relight ms "
-          "| rel_rmse |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    md << "| level | basis | k | depth | carry | bounce tolerance | tail | reconstruct | project | "
+          "relight ms | rel_rmse |\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (pareto[i])
             md << "| " << rows[i].level << " | " << rows[i].basis << " | " << rows[i].k << " | "
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].tolerance) << " | " << (rows[i].tail ? "on" : "off") << " | "
-               << reconstructPrecisionName(rows[i].reconstruct) << " | "
-               << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
+               << precisionName(rows[i].reconstruct) << " | " << precisionName(rows[i].project)
+               << " | " << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
     md << "\n## Full relight against level size (random perfect mazes, default settings)\n\n"
        << "Stage throughput in GFLOP/s (the projection counts only the columns with direct "
           "light, as run) and as a fraction of the FMA peak above.\n\n"
        << "| modules | vertices | relight ms | project | propagate | reconstruct | iterations | "
           "project GFLOP/s | of peak | propagate GFLOP/s | reconstruct GFLOP/s | of peak | "
-          "relight ms, bf16 reconstruction | its reconstruct |\n"
-       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+          "relight ms, bf16 reconstruction | its reconstruct | relight ms, bf16 both | its project "
+          "|\n"
+       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | "
+          "--- | --- |\n";
     for (const ScalingRow& r : scalingRows) {
         auto gflops = [](double flops, double ms) { return flops / (ms / 1000) / 1e9; };
         const double pg = gflops(r.m.work.project, r.m.project.median);
@@ -941,7 +960,8 @@ int runBench(const BenchOptions& options) {
            << fmt(100 * pg / peak.gflops) << " % | "
            << fmt(gflops(r.m.work.propagate, r.m.propagate.median)) << " | " << fmt(rg) << " | "
            << fmt(100 * rg / peak.gflops) << " % | " << fmt(r.bf16.total.median) << " | "
-           << fmt(r.bf16.reconstruct.median) << " |\n";
+           << fmt(r.bf16.reconstruct.median) << " | " << fmt(r.bf16Both.total.median) << " | "
+           << fmt(r.bf16Both.project.median) << " |\n";
     }
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
        << "Median of " << std::min(quick ? 3 : 11, repeats)
@@ -1001,6 +1021,10 @@ int runBench(const BenchOptions& options) {
        << " skip 1 with linespoints title 'relight', 'scaling.csv' using "
        << scaling.column("modules").substr(1) << ":" << scaling.column("bf16_total_ms").substr(1)
        << " skip 1 with linespoints title 'relight, bf16 reconstruction', 'scaling.csv' using "
+       << scaling.column("modules").substr(1) << ":"
+       << scaling.column("bf16_both_total_ms").substr(1)
+       << " skip 1 with linespoints title 'relight, bf16 projection and reconstruction', "
+          "'scaling.csv' using "
        << scaling.column("modules").substr(1) << ":(" << scaling.column("modules")
        << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
     gp << "unset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"

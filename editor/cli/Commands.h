@@ -41,6 +41,7 @@ struct SolveOptions {
     double bounceTolerance = 1e-3; ///< MRT bounce loop: stop when the fields change less
     std::string probeDirect = "exact"; ///< probes: their cell's direct light, exact or basis
     std::string reconstruct = "fp32";  ///< MRT: the reconstruction's arithmetic, fp32 or bf16
+    std::string project = "fp32";      ///< MRT: the projection's arithmetic, fp32 or bf16
     bool compare = false; ///< also run the reference and report the error
     CacheOptions cache;
 };
@@ -89,6 +90,7 @@ struct RenderOptions {
     double tolerance = 0;
     std::string probeDirect; ///< "exact" or "basis" (light probes)
     std::string reconstruct; ///< "fp32" or "bf16" (MRT reconstruction)
+    std::string project;     ///< "fp32" or "bf16" (MRT projection)
 };
 
 /// Options of `mrt script`.

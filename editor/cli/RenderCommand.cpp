@@ -59,6 +59,8 @@ int runRender(const RenderOptions& options) {
         settings->probeDirect = options.probeDirect;
     if (!options.reconstruct.empty())
         settings->reconstruct = options.reconstruct;
+    if (!options.project.empty())
+        settings->project = options.project;
 
     auto t = Clock::now();
     Relighter relighter;

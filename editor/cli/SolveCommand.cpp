@@ -166,7 +166,8 @@ int runSolve(const SolveOptions& options) {
         settings.depth = options.depth;
         settings.carry = !options.noCarry;
         settings.tolerance = options.bounceTolerance;
-        settings.reconstruct = *reconstructPrecisionFromName(options.reconstruct);
+        settings.reconstruct = *precisionFromName(options.reconstruct);
+        settings.project = *precisionFromName(options.project);
         const MrtSolver solver(level, mesh, cache, settings, [&](const std::string& line) {
             bar.finish();
             std::fprintf(stderr, "mrt: %s\n", line.c_str());
@@ -229,6 +230,7 @@ int runSolve(const SolveOptions& options) {
                    {"bounce_tolerance", options.bounceTolerance},
                    {"probe_direct", options.probeDirect},
                    {"reconstruct", options.reconstruct},
+                   {"project", options.project},
                    {"variants", variantCount},
                    {"links", {{"neighbour", neighbourLinks}, {"through", throughLinks}}},
                    {"cache",

@@ -64,6 +64,11 @@ int main(int argc, char** argv) {
                          "operator and the cells' state in bfloat16 (bf16, about 2x faster)")
         ->check(CLI::IsMember({"fp32", "bf16"}))
         ->capture_default_str();
+    solveCmd->add_option("--project", solve.project,
+                         "MRT: the projection of the direct light onto the basis in float "
+                         "(fp32) or with its operator and the direct light in bfloat16 (bf16)")
+        ->check(CLI::IsMember({"fp32", "bf16"}))
+        ->capture_default_str();
     solveCmd->add_flag("--compare", solve.compare,
                        "With --method mrt: also run the reference and report the error");
     addCacheFlags(*solveCmd, solve.cache);
@@ -139,6 +144,8 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"exact", "basis"}));
     renderCmd->add_option("--reconstruct", render.reconstruct,
                           "MRT: the reconstruction in fp32 or bf16")
+        ->check(CLI::IsMember({"fp32", "bf16"}));
+    renderCmd->add_option("--project", render.project, "MRT: the projection in fp32 or bf16")
         ->check(CLI::IsMember({"fp32", "bf16"}));
 #endif
 

@@ -56,12 +56,13 @@ Scene& sceneFor(const std::string& name) {
 }
 
 void relight(benchmark::State& state, const std::string& name, int depth, int k,
-             ReconstructPrecision precision = ReconstructPrecision::Float32) {
+             Precision reconstruct = Precision::Float32, Precision project = Precision::Float32) {
     Scene& s = sceneFor(name);
     MrtSettings settings;
     settings.depth = depth;
     settings.k = k;
-    settings.reconstruct = precision;
+    settings.reconstruct = reconstruct;
+    settings.project = project;
     const MrtSolver solver(s.level, *s.mesh, *s.cache, settings);
     MrtTimings sum;
     int iterations = 0;
@@ -104,17 +105,33 @@ void directLight(benchmark::State& state, const std::string& name) {
 BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22, "cedec_scale", 1, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16, "cedec_scale", 2, 22, ReconstructPrecision::BFloat16)
+BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16, "cedec_scale", 2, 22, Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+// "bf16both": the projection in bfloat16 too (MrtSettings::project).
+BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22_bf16both, "cedec_scale", 1, 22, Precision::BFloat16,
+                  Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16both, "cedec_scale", 2, 22, Precision::BFloat16,
+                  Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d0_k16, "maze16", 0, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d1_k16, "maze16", 1, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d2_k16, "maze16", 2, 16)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16, "maze16", 1, 16, ReconstructPrecision::BFloat16)
+BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16, "maze16", 1, 16, Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16, "maze16", 2, 16, ReconstructPrecision::BFloat16)
+BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16, "maze16", 2, 16, Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16both, "maze16", 1, 16, Precision::BFloat16,
+                  Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16both, "maze16", 2, 16, Precision::BFloat16,
+                  Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze32_d2_k16, "maze32", 2, 16)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(relight, maze32_d2_k16_bf16, "maze32", 2, 16, ReconstructPrecision::BFloat16)
+BENCHMARK_CAPTURE(relight, maze32_d2_k16_bf16, "maze32", 2, 16, Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze32_d2_k16_bf16both, "maze32", 2, 16, Precision::BFloat16,
+                  Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(directLight, maze16, "maze16")->Unit(benchmark::kMicrosecond);
 

@@ -46,15 +46,15 @@ int localSide(Side world, int rotation) {
 
 } // namespace
 
-const char* reconstructPrecisionName(ReconstructPrecision precision) {
-    return precision == ReconstructPrecision::BFloat16 ? "bf16" : "fp32";
+const char* precisionName(Precision precision) {
+    return precision == Precision::BFloat16 ? "bf16" : "fp32";
 }
 
-std::optional<ReconstructPrecision> reconstructPrecisionFromName(const std::string& name) {
+std::optional<Precision> precisionFromName(const std::string& name) {
     if (name == "fp32")
-        return ReconstructPrecision::Float32;
+        return Precision::Float32;
     if (name == "bf16")
-        return ReconstructPrecision::BFloat16;
+        return Precision::BFloat16;
     return std::nullopt;
 }
 
@@ -122,7 +122,8 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
         const auto operatorsKey = std::make_tuple(static_cast<const void*>(group.module.get()),
                                                   static_cast<const void*>(m_interfaces.get()), k,
                                                   static_cast<int>(settings.basis), carryMode,
-                                                  static_cast<int>(settings.reconstruct));
+                                                  static_cast<int>(settings.reconstruct),
+                                                  static_cast<int>(settings.project));
         if (linkCache)
             if (auto it = linkCache->byVariant.find(operatorsKey);
                 it != linkCache->byVariant.end()) {
@@ -187,10 +188,14 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ch.exchange = exchange.cast<float>();
             ch.receive = receive.cast<float>();
             ch.reconstruct = reconstruct.cast<float>();
-            if (settings.reconstruct == ReconstructPrecision::BFloat16) // without exchange: R
+            if (settings.reconstruct == Precision::BFloat16) // without exchange: R
                 ch.reconstructBf16 = bf16::pack(settings.depth > 0
                                                     ? ch.reconstruct
                                                     : Eigen::MatrixXf(ch.reconstruct.leftCols(k)));
+            if (settings.project == Precision::BFloat16) // without exchange: P
+                ch.projectBf16 = bf16::pack(settings.depth > 0
+                                                ? ch.project
+                                                : Eigen::MatrixXf(ch.project.topRows(k)));
         }
         group.ops = ops;
         if (linkCache) {
@@ -538,9 +543,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         };
         if (count == t.count) { // every cell lit: ed has the layout of the blocks
             for (const Block& b : blocks(t, channels)) {
-                small_product::setProduct(g.ops->channels[b.op].project.topRows(rows),
-                                          ed.middleCols(b.scratch, b.count),
-                                          y0[t.group].middleCols(b.column, b.count));
+                projectProduct(g.ops->channels[b.op], g.k, ed.middleCols(b.scratch, b.count),
+                               y0[t.group].middleCols(b.column, b.count));
                 finish(b.column, b.count);
             }
             return;
@@ -552,9 +556,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             y.setZero();
             if (count > 0) {
                 Mat projection(rows, count);
-                small_product::setProduct(
-                    g.ops->channels[g.channelOps == 1 ? 0 : c].project.topRows(rows),
-                    ed.middleCols(c * t.count, count), projection);
+                projectProduct(g.ops->channels[g.channelOps == 1 ? 0 : c], g.k,
+                               ed.middleCols(c * t.count, count), projection);
                 for (int l = 0; l < count; ++l)
                     y.col(lit[l]) = projection.col(l);
             }
@@ -841,6 +844,17 @@ void MrtSolver::reconstructProduct(const Channel& ch, int k,
         small_product::setProduct(ch.reconstruct, xs, out);
     else
         small_product::setProduct(ch.reconstruct.leftCols(k), xs.topRows(k), out);
+}
+
+void MrtSolver::projectProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& ed,
+                               Eigen::Ref<Eigen::MatrixXf> out) const {
+    const bool exchange = m_settings.depth > 0;
+    if (!ch.projectBf16.empty())
+        bf16::setProduct(ch.projectBf16, ed, out);
+    else if (exchange)
+        small_product::setProduct(ch.project, ed, out);
+    else
+        small_product::setProduct(ch.project.topRows(k), ed, out);
 }
 
 MrtSolver::Blocks MrtSolver::blocks(const CellTask& t, int channels) const {

@@ -145,8 +145,8 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                 if (lit.empty())
                     continue;
                 const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
-                const Mat y = ch.project.topRows(next.y0[gi].rows()) *
-                              ed.leftCols(static_cast<int>(lit.size()));
+                Mat y(next.y0[gi].rows(), static_cast<Eigen::Index>(lit.size()));
+                projectProduct(ch, g.k, ed.leftCols(static_cast<int>(lit.size())), y);
                 for (std::size_t i = 0; i < lit.size(); ++i)
                     next.y0[gi].col(lit[i]) = y.col(static_cast<int>(i));
             }

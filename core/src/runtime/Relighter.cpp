@@ -102,9 +102,15 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
     }
     if (json.contains("reconstruct")) {
         const Json& r = json["reconstruct"];
-        if (!r.is_string() || !reconstructPrecisionFromName(r.get<std::string>()))
+        if (!r.is_string() || !precisionFromName(r.get<std::string>()))
             return Error{context + ".reconstruct: expected \"fp32\" or \"bf16\""};
         base.reconstruct = r.get<std::string>();
+    }
+    if (json.contains("project")) {
+        const Json& r = json["project"];
+        if (!r.is_string() || !precisionFromName(r.get<std::string>()))
+            return Error{context + ".project: expected \"fp32\" or \"bf16\""};
+        base.project = r.get<std::string>();
     }
     return base;
 }
@@ -122,11 +128,15 @@ Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
     const auto basis = basisTypeFromName(settings.basis);
     if (!basis)
         return Error{"unknown basis \"" + settings.basis + "\""};
-    const auto reconstruct = reconstructPrecisionFromName(settings.reconstruct);
+    const auto reconstruct = precisionFromName(settings.reconstruct);
     if (!reconstruct)
         return Error{"unknown reconstruct precision \"" + settings.reconstruct + "\""};
+    const auto project = precisionFromName(settings.project);
+    if (!project)
+        return Error{"unknown project precision \"" + settings.project + "\""};
     MrtSettings mrt;
     mrt.reconstruct = *reconstruct;
+    mrt.project = *project;
     mrt.basis = *basis;
     mrt.k = settings.k;
     mrt.depth = settings.depth;
@@ -324,12 +334,13 @@ Result<std::shared_ptr<const LevelLighting>> Relighter::relight(const Level& lev
 
     // Nothing changed: the last answer stands.
     const std::string layout = layoutKey(level, resolution);
-    char settingsText[256];
-    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s %s",
+    char settingsText[1024];
+    std::snprintf(settingsText, sizeof settingsText, "%d %d %d %d %d %s %a %a %d %a %s %s %s",
                   static_cast<int>(settings.method), resolution, settings.k, settings.depth,
                   settings.carry ? 1 : 0, settings.basis.c_str(), settings.tolerance,
                   settings.bounceTolerance, settings.localUpdate ? 1 : 0,
-                  settings.updateTolerance, settings.reconstruct.c_str(), dir.c_str());
+                  settings.updateTolerance, settings.reconstruct.c_str(),
+                  settings.project.c_str(), dir.c_str());
     // The probe settings are not the solver's: a change of them rebuilds only the probes.
     const std::string fullKey =
         layout + lightsKey(level.lights) + settingsText + " probes " + settings.probeDirect;

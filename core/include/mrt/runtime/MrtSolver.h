@@ -21,15 +21,17 @@ namespace mrt {
 /// Deepest light propagation between modules: light crossing up to this many - 1 empty cells.
 inline constexpr int kMaxMrtDepth = 4;
 
-/// How the reconstruction (e_ind = [R | Pin] [w; c] at every vertex, the largest product of
-/// a relight) multiplies: in float, or with its operator and the cells' state rounded to
-/// bfloat16 and the sums in float (AVX512-BF16 dot products, two multiply-adds per lane).
-/// Rounding once, after the bounce loop, it moves no iteration.
-enum class ReconstructPrecision { Float32, BFloat16 };
+/// How a per-vertex product multiplies: the reconstruction (e_ind = [R | Pin] [w; c] at
+/// every vertex, the largest product of a relight) or the projection ([w0; s0] = [P; Q + G P]
+/// e_d, the direct light onto the basis and the first sends). In float, or with the operator
+/// and the vectors it meets rounded to bfloat16 and the sums in float (AVX512-BF16 dot
+/// products, two multiply-adds per lane). Both products lie outside the bounce loop: the
+/// loop's own arithmetic stays float, and the rounding enters once on each side of it.
+enum class Precision { Float32, BFloat16 };
 
 /// "fp32" / "bf16", and back (nothing for another name).
-const char* reconstructPrecisionName(ReconstructPrecision precision);
-std::optional<ReconstructPrecision> reconstructPrecisionFromName(const std::string& name);
+const char* precisionName(Precision precision);
+std::optional<Precision> precisionFromName(const std::string& name);
 
 /// Settings of the modular solve.
 struct MrtSettings {
@@ -59,9 +61,12 @@ struct MrtSettings {
     /// reconstruction: 4 096 modules (32 MB) 3.6-4.1 against 3.9-4.8 ms; 1 024 (8 MB) 0.84
     /// against 0.70-0.74, where the answer stays in cache and streaming loses.
     std::size_t streamFromBytes = std::size_t(16) << 20;
-    /// The reconstruction's arithmetic (see ReconstructPrecision); the bench's "Precision"
+    /// The reconstruction's arithmetic (see Precision); the bench's "Precision"
     /// table gives what bfloat16 saves and costs on each sample level.
-    ReconstructPrecision reconstruct = ReconstructPrecision::Float32;
+    Precision reconstruct = Precision::Float32;
+    /// The projection's arithmetic (see Precision): the direct light at the vertices is
+    /// rounded to bfloat16 before it meets [P; Q + G P] (a relative 2^-9 per value).
+    Precision project = Precision::Float32;
     /// update(): a cell tells the cells its light reaches to update again once what it sends
     /// has changed by more than this, relative to the RMS of all sent fields. What is not
     /// told is the update's residual: at most this fraction of the sent light per cell.
@@ -140,7 +145,7 @@ public:
             std::shared_ptr<const InterfaceOperators> interfaces;
             std::shared_ptr<const VariantOperators> operators;
         };
-        std::map<std::tuple<const void*, const void*, int, int, int, int>, OperatorsEntry>
+        std::map<std::tuple<const void*, const void*, int, int, int, int, int>, OperatorsEntry>
             byVariant;
         int variantsComposed = 0; ///< variants whose operators were composed
         int variantsReused = 0;   ///< variants whose operators came from the cache
@@ -231,6 +236,9 @@ private:
         /// reconstruct (its first k columns without exchange) packed in bfloat16, when
         /// MrtSettings::reconstruct asks for it; empty otherwise.
         Bf16Operator reconstructBf16;
+        /// project (its first k rows without exchange) packed in bfloat16, when
+        /// MrtSettings::project asks for it; empty otherwise.
+        Bf16Operator projectBf16;
     };
 public:
     /// One variant's composed operators (the same for every layout it appears in).
@@ -286,6 +294,11 @@ private:
     /// exchange), in the precision the settings ask for.
     void reconstructProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& xs,
                             Eigen::Ref<Eigen::MatrixXf> out) const;
+    /// out = the channel's projection of the direct light ed (one column per cell and
+    /// channel) onto [w0; s0] (k rows without exchange), in the precision the settings ask
+    /// for. The relight and update() both project through it, so they round alike.
+    void projectProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& ed,
+                        Eigen::Ref<Eigen::MatrixXf> out) const;
     /// Writes the indirect light of `cell`'s vertices into `out`: values[0..2] for three
     /// channels, values[0] into all three for one (grey); with `stream`, past the caches.
     void writeIndirect(std::vector<Vec3>& out, int cell, int channels,

@@ -39,12 +39,14 @@ struct RelightSettings {
     std::string probeDirect = "exact";
     /// MRT: the reconstruction's arithmetic, "fp32" or "bf16" (MrtSettings::reconstruct).
     std::string reconstruct = "fp32";
+    /// MRT: the projection's arithmetic, "fp32" or "bf16" (MrtSettings::project).
+    std::string project = "fp32";
     std::string cacheDir;         ///< MRT cache directory; empty: MRT_CACHE_DIR, else per-user
 };
 
 /// Overlay the keys of `json` ("method", "resolution", "k", "depth", "carry", "basis",
 /// "tolerance", "bounce_tolerance", "local_update", "update_tolerance", "probe_direct",
-/// "reconstruct")
+/// "reconstruct", "project")
 /// onto `base`. Unknown keys are ignored (a level's settings hold other things too); a known
 /// key with a bad value is an error naming `context` and the key.
 Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::string& context,
