@@ -9,6 +9,7 @@
 #include "mrt/transport/CellVisibility.h"
 #include "mrt/transport/DirectLight.h"
 #include "mrt/transport/RayScene.h"
+#include "mrt/util/ParallelFor.h"
 
 #include <benchmark/benchmark.h>
 
@@ -56,8 +57,10 @@ Scene& sceneFor(const std::string& name) {
 }
 
 void relight(benchmark::State& state, const std::string& name, int depth, int k,
-             Precision reconstruct = Precision::Float32, Precision project = Precision::Float32) {
+             Precision reconstruct = Precision::Float32, Precision project = Precision::Float32,
+             int threads = 0) {
     Scene& s = sceneFor(name);
+    setWorkerThreadCount(threads); // 0: every core
     MrtSettings settings;
     settings.depth = depth;
     settings.k = k;
@@ -89,6 +92,7 @@ void relight(benchmark::State& state, const std::string& name, int depth, int k,
     state.counters["project_ms"] = sum.project / runs;
     state.counters["propagate_ms"] = sum.propagate / runs;
     state.counters["reconstruct_ms"] = sum.reconstruct / runs;
+    setWorkerThreadCount(0);
 }
 
 void directLight(benchmark::State& state, const std::string& name) {
@@ -106,6 +110,9 @@ BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kM
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22, "cedec_scale", 1, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16, "cedec_scale", 2, 22, Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_1thread, "cedec_scale", 2, 22, Precision::Float32,
+                  Precision::Float32, 1)
     ->Unit(benchmark::kMicrosecond);
 // "bf16both": the projection in bfloat16 too (MrtSettings::project).
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22_bf16both, "cedec_scale", 1, 22, Precision::BFloat16,
@@ -126,6 +133,10 @@ BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16both, "maze16", 1, 16, Precision::B
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16both, "maze16", 2, 16, Precision::BFloat16,
                   Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+// One worker thread: what the second core buys each stage.
+BENCHMARK_CAPTURE(relight, maze16_d2_k16_1thread, "maze16", 2, 16, Precision::Float32,
+                  Precision::Float32, 1)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze32_d2_k16, "maze32", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze32_d2_k16_bf16, "maze32", 2, 16, Precision::BFloat16)
