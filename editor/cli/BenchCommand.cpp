@@ -438,7 +438,7 @@ int runBench(const BenchOptions& options) {
     // bfloat16 reconstructions and the two with the projection too), scaling, precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             depths.size() + resolutions.size() +
-                                                            2 * tolerances.size() + 4) +
+                                                            2 * tolerances.size() + 5) +
                                        scaleSides.size() + sampleCounts.size() +
                                        resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
@@ -537,6 +537,10 @@ int runBench(const BenchOptions& options) {
                     for (int depth : {1, 2})
                         run(BasisType::Hybrid, 16, depth, 1e-3, true, false, true,
                             Precision::BFloat16, project);
+                // The fast end: depth 1 (its carry folded into the exchange), both products
+                // in bfloat16, the loop stopped at 1e-2 and its tail adding the rest.
+                run(BasisType::Hybrid, 16, 1, 1e-2, true, false, true, Precision::BFloat16,
+                    Precision::BFloat16);
             }
             run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
         }
@@ -930,6 +934,29 @@ int runBench(const BenchOptions& options) {
                            << " |\n";
                         break;
                     }
+    md << "\n## Fast settings against the defaults (resolution 8)\n\n"
+       << "Fast: depth 1, both vertex products in bfloat16, bounce tolerance 1e-2 with the tail "
+          "(`--depth 1 --reconstruct bf16 --project bf16 --bounce-tolerance 1e-2`).\n\n"
+       << "| level | default ms | default rel_rmse | fast ms | fast rel_rmse | iterations | faster "
+          "|\n"
+       << "| --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& name : levelNames) {
+        const Row *defaults = nullptr, *fast = nullptr;
+        for (const Row& r : rows) {
+            if (r.level != name || r.resolution != kDefaultResolution)
+                continue;
+            if (r.isDefault)
+                defaults = &r;
+            else if (r.depth == 1 && r.tolerance == 1e-2 && r.project == Precision::BFloat16 &&
+                     r.reconstruct == Precision::BFloat16)
+                fast = &r;
+        }
+        if (defaults && fast)
+            md << "| " << name << " | " << fmt(defaults->m.total.median) << " | "
+               << fmt(defaults->m.error.relRmse) << " | " << fmt(fast->m.total.median) << " | "
+               << fmt(fast->m.error.relRmse) << " | " << fast->m.iterations << " | "
+               << fmt(defaults->m.total.median / fast->m.total.median) << "x |\n";
+    }
     md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
     md << "| level | basis | k | depth | carry | bounce tolerance | tail | reconstruct | project | "
           "relight ms | rel_rmse |\n"
