@@ -58,7 +58,7 @@ Scene& sceneFor(const std::string& name) {
 
 void relight(benchmark::State& state, const std::string& name, int depth, int k,
              Precision reconstruct = Precision::Float32, Precision project = Precision::Float32,
-             int threads = 0) {
+             int threads = 0, double bounceTolerance = 1e-3) {
     Scene& s = sceneFor(name);
     setWorkerThreadCount(threads); // 0: every core
     MrtSettings settings;
@@ -66,6 +66,7 @@ void relight(benchmark::State& state, const std::string& name, int depth, int k,
     settings.k = k;
     settings.reconstruct = reconstruct;
     settings.project = project;
+    settings.tolerance = bounceTolerance;
     const MrtSolver solver(s.level, *s.mesh, *s.cache, settings);
     MrtTimings sum;
     int iterations = 0;
@@ -118,6 +119,10 @@ BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_1thread, "cedec_scale", 2, 22, Pre
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22_bf16both, "cedec_scale", 1, 22, Precision::BFloat16,
                   Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
+// "fast": the bench's fast end, bf16both with the bounce loop stopped at 1e-2 (and its tail).
+BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22_fast, "cedec_scale", 1, 22, Precision::BFloat16,
+                  Precision::BFloat16, 0, 1e-2)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16both, "cedec_scale", 2, 22, Precision::BFloat16,
                   Precision::BFloat16)
     ->Unit(benchmark::kMicrosecond);
@@ -130,6 +135,9 @@ BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16, "maze16", 2, 16, Precision::BFloa
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d1_k16_bf16both, "maze16", 1, 16, Precision::BFloat16,
                   Precision::BFloat16)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, maze16_d1_k16_fast, "maze16", 1, 16, Precision::BFloat16,
+                  Precision::BFloat16, 0, 1e-2)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, maze16_d2_k16_bf16both, "maze16", 2, 16, Precision::BFloat16,
                   Precision::BFloat16)
