@@ -1041,7 +1041,10 @@ int runBench(const BenchOptions& options) {
            << paretoCsv.column("total_ms") << " : 1/0):" << paretoCsv.column("rel_rmse").substr(1)
            << " with linespoints lw 2 title 'Pareto front'\n";
     }
+    // Four long titles outside would squeeze the plot to a third of its width: inside, at the
+    // top left, where the curves start low.
     gp << "set output 'scaling.png'\nset title 'Full relight against level size'\n"
+          "set key inside top left\n"
           "set xlabel 'modules'\nset ylabel 'ms (median)'\n"
        << "plot 'scaling.csv' using " << scaling.column("modules").substr(1) << ":"
        << scaling.column("total_ms").substr(1)
@@ -1054,7 +1057,7 @@ int runBench(const BenchOptions& options) {
           "'scaling.csv' using "
        << scaling.column("modules").substr(1) << ":(" << scaling.column("modules")
        << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
-    gp << "unset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
+    gp << "set key outside\nunset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
           "set xlabel 'light samples (resolution 8)'\nset ylabel 'wall ms'\n"
        << "plot 'precompute.csv' using (" << precompute.column("resolution") << " == 8 ? "
        << precompute.column("samples") << " : 1/0):" << precompute.column("wall_ms").substr(1)
