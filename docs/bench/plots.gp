@@ -40,9 +40,11 @@ set ylabel 'rel_rmse vs reference'
 plot for [b in 'hybrid direct indirect'] 'relight.csv' using (strcol(1) eq 'maze16' && $2 == 8 && strcol(3) eq b ? $12 : 1/0):15 with points title b, 'pareto.csv' using (strcol(1) eq 'maze16' ? $2 : 1/0):3 with linespoints lw 2 title 'Pareto front'
 set output 'scaling.png'
 set title 'Full relight against level size'
+set key inside top left
 set xlabel 'modules'
 set ylabel 'ms (median)'
-plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', 'scaling.csv' using 1:19 skip 1 with linespoints title 'relight, bf16 reconstruction', 'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'
+plot 'scaling.csv' using 1:3 skip 1 with linespoints title 'relight', 'scaling.csv' using 1:19 skip 1 with linespoints title 'relight, bf16 reconstruction', 'scaling.csv' using 1:21 skip 1 with linespoints title 'relight, bf16 projection and reconstruction', 'scaling.csv' using 1:($1*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'
+set key outside
 unset logscale y
 set output 'precompute.png'
 set title 'Precompute, five module types'
