@@ -49,3 +49,40 @@ TEST(InModuleTransfer, GreyAlbedoNeedsOneChannelAndTheOpeningLosesLight) {
     EXPECT_LT(ratio, 0.6 / 0.4);
     EXPECT_GT(ratio, 0.5 * 0.6 / 0.4);
 }
+
+TEST(InModuleTransfer, TruncatedBouncesAreTheSeriesOfTheInverse) {
+    // T_N = P + P^2 + ... + P^N with P = F rho, the one-bounce transfer: T_2 - T_1 is P^2
+    // exactly, every bounce adds light (P has no negative entry), and the light still missing
+    // after N bounces shrinks by at least rho per bounce (by reciprocity a bounce returns at
+    // most rho of the flux it starts from), so at rho 0.6 sixty bounces are the inverse to
+    // round-off (0.6^60 = 5e-14).
+    Materials grey;
+    grey.floor = grey.ceiling = grey.wall = {0.6, 0.6, 0.6};
+    const ModuleMesh mesh(ModuleType::DeadEnd, 4, 4.0);
+    const Eigen::MatrixXd all = computeInModuleTransfer(mesh, grey).transfer[0];
+    const Eigen::MatrixXd p = computeInModuleTransfer(mesh, grey, 1).transfer[0];
+    const Eigen::MatrixXd t2 = computeInModuleTransfer(mesh, grey, 2).transfer[0];
+    EXPECT_LE((t2 - p - p * p).norm(), 1e-12 * t2.norm());
+    EXPECT_GE(p.minCoeff(), 0.0);
+
+    const int n = static_cast<int>(mesh.vertices().size());
+    Eigen::VectorXd area(n);
+    for (int i = 0; i < n; ++i)
+        area(i) = mesh.vertices()[i].area;
+    const Eigen::VectorXd ed = Eigen::VectorXd::Ones(n);
+    auto flux = [&](const Eigen::MatrixXd& t) { return area.dot(t * ed); };
+    const double total = flux(all);
+    double missing = total; // before any bounce: all of it
+    Eigen::MatrixXd previous = Eigen::MatrixXd::Zero(n, n);
+    for (int bounces = 1; bounces <= 8; ++bounces) {
+        const Eigen::MatrixXd t = computeInModuleTransfer(mesh, grey, bounces).transfer[0];
+        EXPECT_GE((t - previous).minCoeff(), -1e-15) << bounces;
+        const double left = total - flux(t);
+        EXPECT_GT(left, 0) << bounces;
+        EXPECT_LE(left, 0.6 * missing * (1 + 1e-12)) << bounces;
+        missing = left;
+        previous = t;
+    }
+    const Eigen::MatrixXd sixty = computeInModuleTransfer(mesh, grey, 60).transfer[0];
+    EXPECT_LE((sixty - all).norm(), 1e-10 * all.norm());
+}

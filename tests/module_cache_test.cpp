@@ -215,4 +215,7 @@ TEST(ModuleCacheKey, ChangesWithEverythingThePrecomputeDependsOn) {
     EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.positions = 5; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.materials.wall.z = 0.51; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.type = ModuleType::Tee; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.bounces = 20; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.bounces = 1; }));
+    EXPECT_FALSE(changed([](auto& s, auto&) { s.bounces = 0; })); // every bounce: the default
 }

@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <filesystem>
 #include <cstring>
@@ -433,13 +434,18 @@ int runBench(const BenchOptions& options) {
                                               : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
     const std::vector<int> sampleCounts = quick ? std::vector<int>{630, 2520}
                                                 : std::vector<int>{630, 1260, 2520, 5040};
+    // In-module bounces of the precomputed transfer (0: all, by direct inversion), each with
+    // the relight's error on one level: maze8, or the last level of a quick run.
+    const std::vector<int> bounceCounts = quick ? std::vector<int>{1, 4, 0}
+                                                : std::vector<int>{1, 2, 4, 8, 20, 0};
+    const std::string bounceLevel = quick ? levelNames.back() : std::string("maze8");
 
     // Steps for the progress bar: levels x (sweep + tessellations + tolerances + the two
     // bfloat16 reconstructions and the two with the projection too), scaling, precompute runs, peak.
     const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
                                                             depths.size() + resolutions.size() +
                                                             2 * tolerances.size() + 5) +
-                                       scaleSides.size() + sampleCounts.size() +
+                                       scaleSides.size() + sampleCounts.size() + bounceCounts.size() +
                                        resolutions.size() + levelNames.size() + 2);
     ProgressBar bar("bench");
     int done = 0;
@@ -456,7 +462,7 @@ int runBench(const BenchOptions& options) {
                 "reconstruct_fraction_of_peak,total_gflops,bf16_total_ms,bf16_reconstruct_ms,"
                 "bf16_both_total_ms,bf16_both_project_ms,bf16_both_reconstruct_ms");
     Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
-                   "cache_bytes");
+                   "cache_bytes,bounces,level,rel_rmse,mean_bias");
 
     // Peak first, on a quiet process.
     const Peak peak = measurePeak();
@@ -477,6 +483,7 @@ int runBench(const BenchOptions& options) {
         }
     };
     std::vector<Row> rows;
+    std::shared_ptr<const Prepared> bouncePrepared; ///< bounceLevel at the default tessellation
     std::map<std::pair<std::string, int>, std::pair<double, std::size_t>> refInfo;
     std::map<std::string, std::unique_ptr<ModuleCache>> caches;
     auto cacheFor = [&](int resolution, double cellSize) -> ModuleCache& {
@@ -497,7 +504,12 @@ int runBench(const BenchOptions& options) {
             // The full sweep at the default tessellation; the default configuration at the others.
             const bool full = resolution == kDefaultResolution;
             const bool referenceFits = level->cells.size() <= 64 || resolution <= 8;
-            const Prepared p = prepare(name, *level, resolution, referenceFits);
+            // Shared: the bounce sweep below relights one level again, against this reference.
+            const auto prepared =
+                std::make_shared<const Prepared>(prepare(name, *level, resolution, referenceFits));
+            const Prepared& p = *prepared;
+            if (name == bounceLevel && resolution == kDefaultResolution)
+                bouncePrepared = prepared;
             referenceCsv.row(name, resolution, level->cells.size(), p.mesh->vertices().size(),
                              fmt(p.referenceMs), fmt(p.directMs));
             refInfo[{name, resolution}] = {p.referenceMs, p.mesh->vertices().size()};
@@ -782,12 +794,21 @@ int runBench(const BenchOptions& options) {
         tick();
     }
 
-    // Precompute cost against light samples and tessellation, from an empty cache each time.
-    auto precomputeRun = [&](int samples, int resolution) {
+    // Precompute cost against light samples, tessellation and in-module bounces, from an empty
+    // cache each time; with truncated bounces, also what they cost the relight's accuracy.
+    struct BounceRow {
+        int bounces;
+        double transferMs, wallMs;
+        std::uintmax_t bytes;
+        LightingError error;
+    };
+    std::vector<BounceRow> bounceRows;
+    auto precomputeRun = [&](int samples, int resolution, int bounces) {
         const std::string tmp = dir + "/precompute-cache";
         fs::remove_all(tmp, ec);
         CacheOptions o = options.cache;
         o.samples = samples;
+        o.bounces = bounces;
         ModuleCache cache(tmp, precomputeSettings(o, resolution, 4.0));
         std::vector<ModuleVariant> variants;
         for (ModuleType t : kAllModuleTypes)
@@ -808,24 +829,38 @@ int runBench(const BenchOptions& options) {
         std::uintmax_t bytes = 0;
         for (const auto& e : fs::directory_iterator(tmp, ec))
             bytes += e.file_size();
+        std::string level, relRmse, bias;
+        if (bounces > 0 || (bouncePrepared && samples == 2520 && resolution == kDefaultResolution)) {
+            // The level's other variants (its own albedos) are precomputed here, after the
+            // timing, into the same cache; then the default relight against the reference.
+            if (bouncePrepared && !bouncePrepared->reference.empty()) {
+                const Measured m = measure(*bouncePrepared, cache, MrtSettings{}, 5, 0);
+                level = bounceLevel;
+                relRmse = fmt(m.error.relRmse);
+                bias = fmt(m.error.meanBias);
+                bounceRows.push_back({bounces, sum.transfer, wall, bytes, m.error});
+            }
+        }
         precompute.row(samples, resolution, fmt(wall), fmt(sum.transfer), fmt(sum.prior),
-                       fmt(sum.bases), fmt(interfacesMs), bytes);
+                       fmt(sum.bases), fmt(interfacesMs), bytes, bounces, level, relRmse, bias);
         fs::remove_all(tmp, ec);
         tick();
     };
     // Samples at the default tessellation, then tessellations at the default samples (the
     // pair both sweeps share runs once).
-    std::set<std::pair<int, int>> precomputed;
-    auto precomputeOnce = [&](int samples, int resolution) {
-        if (precomputed.insert({samples, resolution}).second)
-            precomputeRun(samples, resolution);
+    std::set<std::tuple<int, int, int>> precomputed;
+    auto precomputeOnce = [&](int samples, int resolution, int bounces) {
+        if (precomputed.insert({samples, resolution, bounces}).second)
+            precomputeRun(samples, resolution, bounces);
         else
             tick();
     };
     for (int samples : sampleCounts)
-        precomputeOnce(samples, kDefaultResolution);
+        precomputeOnce(samples, kDefaultResolution, 0);
     for (int resolution : resolutions)
-        precomputeOnce(2520, resolution);
+        precomputeOnce(2520, resolution, 0);
+    for (int bounces : bounceCounts)
+        precomputeOnce(2520, kDefaultResolution, bounces);
     bar.finish();
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
@@ -990,6 +1025,20 @@ int runBench(const BenchOptions& options) {
            << fmt(r.bf16.reconstruct.median) << " | " << fmt(r.bf16Both.total.median) << " | "
            << fmt(r.bf16Both.project.median) << " |\n";
     }
+    md << "\n## In-module bounces of the precompute (2520 samples, resolution 8)\n\n"
+       << "The transfer T inside a module with every bounce (direct inversion, the default) or "
+          "only the first N (`--bounces N`, a truncated series); five module types from an empty "
+          "cache, and the default relight of " << bounceLevel << " against the reference.\n\n"
+       << "| bounces | transfer ms | precompute wall ms | cache MiB | rel_rmse | mean_bias |\n"
+       << "| --- | --- | --- | --- | --- | --- |\n";
+    std::stable_sort(bounceRows.begin(), bounceRows.end(), [](const BounceRow& a, const BounceRow& b) {
+        return (a.bounces == 0 ? INT_MAX : a.bounces) < (b.bounces == 0 ? INT_MAX : b.bounces);
+    });
+    for (const BounceRow& r : bounceRows)
+        md << "| " << (r.bounces == 0 ? std::string("all") : std::to_string(r.bounces)) << " | "
+           << fmt(r.transferMs) << " | " << fmt(r.wallMs) << " | "
+           << fmt(static_cast<double>(r.bytes) / (1 << 20)) << " | " << fmt(r.error.relRmse)
+           << " | " << fmt(r.error.meanBias) << " |\n";
     md << "\n## Edit latency, maze32 (1 024 modules), command to relit vertices\n\n"
        << "Median of " << std::min(quick ? 3 : 11, repeats)
        << " edits; \"held\": the previous answer is still held (as the editor does), so the "
@@ -1059,7 +1108,8 @@ int runBench(const BenchOptions& options) {
        << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
     gp << "set key outside\nunset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
           "set xlabel 'light samples (resolution 8)'\nset ylabel 'wall ms'\n"
-       << "plot 'precompute.csv' using (" << precompute.column("resolution") << " == 8 ? "
+       << "plot 'precompute.csv' using (" << precompute.column("resolution") << " == 8 && "
+       << precompute.column("bounces") << " == 0 ? "
        << precompute.column("samples") << " : 1/0):" << precompute.column("wall_ms").substr(1)
        << " skip 1 with linespoints title 'wall'\n";
     if (Status s = writeFileAtomically(dir + "/plots.gp", gp.str()); !s)

@@ -31,6 +31,12 @@ void addCacheFlags(CLI::App& command, CacheOptions& options) {
                     "Interface light field: SVD basis vectors kept")
         ->check(CLI::Range(1, 4096))
         ->capture_default_str();
+    command
+        .add_option("--bounces", options.bounces,
+                    "In-module bounces of the precomputed transfer: 0 every one (direct "
+                    "inversion), N the first N only")
+        ->check(CLI::Range(0, 10000))
+        ->capture_default_str();
 }
 
 std::string cacheDirectory(const CacheOptions& options) {
@@ -47,6 +53,7 @@ PrecomputeSettings precomputeSettings(const CacheOptions& options, int resolutio
     s.interfaces.positions = options.fieldPositions;
     s.interfaces.directions = options.fieldDirections;
     s.interfaces.basis = options.fieldBasis;
+    s.bounces = options.bounces;
     return s;
 }
 

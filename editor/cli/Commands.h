@@ -23,6 +23,7 @@ struct CacheOptions {
     int fieldPositions = InterfaceSettings{}.positions;   ///< field: position bins per edge
     int fieldDirections = InterfaceSettings{}.directions; ///< field: direction bins per edge
     int fieldBasis = InterfaceSettings{}.basis;           ///< field: SVD basis size
+    int bounces = 0; ///< in-module bounces of the transfer: 0 all (direct inversion)
 };
 
 /// Options of `mrt solve`.

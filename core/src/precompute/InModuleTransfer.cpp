@@ -2,12 +2,15 @@
 
 #include "mrt/geometry/LevelMesh.h"
 #include "mrt/transport/TransferMatrix.h"
+#include "mrt/util/Check.h"
 
 #include <Eigen/LU>
 
 namespace mrt {
 
-InModuleTransfer computeInModuleTransfer(const ModuleMesh& mesh, const Materials& materials) {
+InModuleTransfer computeInModuleTransfer(const ModuleMesh& mesh, const Materials& materials,
+                                         int bounces) {
+    MRT_CHECK(bounces >= 0, "%d bounces", bounces);
     // The module alone, unrotated at the origin: exactly the patches of its local frame.
     Level single;
     single.cellSize = mesh.cellSize();
@@ -34,9 +37,21 @@ InModuleTransfer computeInModuleTransfer(const ModuleMesh& mesh, const Materials
         Eigen::VectorXd rho(n);
         for (int i = 0; i < n; ++i)
             rho(i) = materials[mesh.vertices()[i].group][c];
+        const Eigen::MatrixXd frho = f * rho.asDiagonal();
+        if (bounces > 0) {
+            // T_N = P + P^2 + ... + P^N with P = F rho (irradiance from one reflection of the
+            // irradiance before), in Horner's form: T_1 = P, T_(b+1) = P (I + T_b).
+            Eigen::MatrixXd t = frho;
+            for (int b = 1; b < bounces; ++b) {
+                t.diagonal().array() += 1.0;
+                t = (frho * t).eval();
+            }
+            out.transfer[c] = std::move(t);
+            continue;
+        }
         // T = F (I - rho F)^-1 rho. By the push-through identity F (I - rho F)^-1 equals
         // (I - F rho)^-1 F: one LU solve with F as right-hand side, then scale columns by rho.
-        const Eigen::MatrixXd lhs = Eigen::MatrixXd::Identity(n, n) - f * rho.asDiagonal();
+        const Eigen::MatrixXd lhs = Eigen::MatrixXd::Identity(n, n) - frho;
         const Eigen::MatrixXd x = lhs.partialPivLu().solve(f);
         out.transfer[c] = x * rho.asDiagonal();
     }

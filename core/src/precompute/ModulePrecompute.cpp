@@ -52,7 +52,13 @@ std::uint64_t precomputeKey(const ModuleVariant& variant, const PrecomputeSettin
                   settings.basis.truncation, settings.interfaces.positions,
                   settings.interfaces.directions, settings.interfaces.basis,
                   settings.interfaces.raysPerBin);
-    return fnv1a(text, std::strlen(text), 0xcbf29ce484222325ull);
+    // Truncated bounces are named only when asked for: the default's key, and every cache
+    // written before the setting existed, stay valid.
+    std::size_t length = std::strlen(text);
+    if (settings.bounces > 0)
+        length += static_cast<std::size_t>(std::snprintf(text + length, sizeof text - length,
+                                                         "; bounces %d", settings.bounces));
+    return fnv1a(text, length, 0xcbf29ce484222325ull);
 }
 
 std::uint64_t interfaceKey(const PrecomputeSettings& settings) {
@@ -79,7 +85,8 @@ PrecomputedModule precomputeModule(const ModuleVariant& variant,
     out.vertexCount = static_cast<int>(mesh.vertices().size());
 
     auto t = std::chrono::steady_clock::now();
-    const InModuleTransfer transfer = computeInModuleTransfer(mesh, variant.materials);
+    const InModuleTransfer transfer =
+        computeInModuleTransfer(mesh, variant.materials, settings.bounces);
     out.timings.transfer = msSince(t);
 
     t = std::chrono::steady_clock::now();

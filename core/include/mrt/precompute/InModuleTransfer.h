@@ -18,6 +18,11 @@ struct InModuleTransfer {
 };
 
 /// Compute T for a module type with the given albedos (the module's own, overrides applied).
-InModuleTransfer computeInModuleTransfer(const ModuleMesh& mesh, const Materials& materials);
+/// bounces 0: every bounce, by direct inversion (the default). bounces N > 0: only the first N,
+/// T_N = sum over b = 1..N of (F rho)^b, the truncated series an iterative precompute stops at
+/// (CEDEC's ran 20 bounces); it costs N - 1 products of n x n matrices and loses the light of
+/// the bounces after N (README, "What accuracy costs": the bench sweeps it).
+InModuleTransfer computeInModuleTransfer(const ModuleMesh& mesh, const Materials& materials,
+                                         int bounces = 0);
 
 } // namespace mrt

@@ -23,6 +23,9 @@ struct PrecomputeSettings {
     PriorSettings prior;
     BasisSettings basis;
     InterfaceSettings interfaces;
+    /// In-module bounces of the transfer T: 0 every one (direct inversion, the default), N > 0
+    /// the first N (computeInModuleTransfer).
+    int bounces = 0;
 };
 
 /// What is precomputed once: a module type with its albedos (overrides applied).
