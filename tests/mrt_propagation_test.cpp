@@ -392,7 +392,7 @@ TEST(MrtPropagation, Bf16ReconstructionStaysWithinItsRoundingOfTheFloatAnswer) {
     // moves by the rounding alone. On maze8 (resolution 4) measured 3.6e-3 of the float
     // answer (rel_rmse; rel_max 4.1e-2, mean bias +1.4e-4), where MRT's own error against
     // the reference is 0.044. Bound: 2.5 units of bfloat16 rounding (2^-8 each), 1e-2.
-    // MrtUpdate.BFloat16UpdateReconstructsAsTheRelightDoes covers the update path.
+    // MrtUpdate.BFloat16UpdateMultipliesAsTheRelightDoes covers the update path.
     const LitLevel& lit = maze8();
     MrtSettings fp32 = atDepth(2), bf16 = atDepth(2);
     bf16.reconstruct = Precision::BFloat16;

@@ -85,24 +85,18 @@ TEST(MrtUpdate, AtDepthZeroOnlyTheChangedCellIsWrittenAndItIsExact) {
     EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
 }
 
-TEST(MrtUpdate, BFloat16UpdateReconstructsAsTheRelightDoes) {
-    // So with the reconstruction in bfloat16 the update must multiply as the relight does:
-    // the float product of the update's old path differs from it by the rounding, about 1e-3.
-    MrtSettings settings;
-    settings.reconstruct = Precision::BFloat16;
-    const auto [updated, whole] = updateOneCellAlone(settings);
-    EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
-    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
-}
-
-TEST(MrtUpdate, BFloat16UpdateProjectsAsTheRelightDoes) {
-    // And with the projection in bfloat16 it must round the changed cell's direct light as
-    // the relight does: the update's old float product (Eigen's) differed by about 1e-3.
-    MrtSettings settings;
-    settings.project = Precision::BFloat16;
-    const auto [updated, whole] = updateOneCellAlone(settings);
-    EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
-    EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6);
+TEST(MrtUpdate, BFloat16UpdateMultipliesAsTheRelightDoes) {
+    // So with a per-vertex product in bfloat16 the update must multiply as the relight does:
+    // the float products of the update's old path (Eigen's, for the projection) differed from
+    // it by the rounding, about 1e-3.
+    for (Precision MrtSettings::*product : {&MrtSettings::reconstruct, &MrtSettings::project}) {
+        MrtSettings settings;
+        settings.*product = Precision::BFloat16;
+        const auto [updated, whole] = updateOneCellAlone(settings);
+        EXPECT_EQ(updated.updatedCells, std::vector<int>{2});
+        EXPECT_LE(test::maxRelativeDifference(updated.indirect, whole.indirect), 1e-6)
+            << (product == &MrtSettings::project ? "project" : "reconstruct");
+    }
 }
 
 TEST(MrtUpdate, BeyondItsBudgetItRelightsTheWholeLevel) {
