@@ -421,8 +421,9 @@ TEST(Relighter, PrecisionSettingsChooseTheVertexProductsArithmetic) {
         std::string RelightSettings::*text;
         Precision MrtSettings::*precision;
     };
-    for (const Key& key : {Key{"reconstruct", &RelightSettings::reconstruct, &MrtSettings::reconstruct},
-                           Key{"project", &RelightSettings::project, &MrtSettings::project}}) {
+    for (const Key& key :
+         {Key{"reconstruct", &RelightSettings::reconstruct, &MrtSettings::reconstruct},
+          Key{"project", &RelightSettings::project, &MrtSettings::project}}) {
         SCOPED_TRACE(key.name);
         auto parsed = relightSettingsFromJson(Json{{key.name, "bf16"}}, "level.json: settings",
                                               mrtSettings());

@@ -441,12 +441,13 @@ int runBench(const BenchOptions& options) {
     const std::string bounceLevel = quick ? levelNames.back() : std::string("maze8");
 
     // Steps for the progress bar: levels x (sweep + tessellations + tolerances + the two
-    // bfloat16 reconstructions and the two with the projection too), scaling, precompute runs, peak.
-    const int steps = static_cast<int>(levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() +
-                                                            depths.size() + resolutions.size() +
-                                                            2 * tolerances.size() + 5) +
-                                       scaleSides.size() + sampleCounts.size() + bounceCounts.size() +
-                                       resolutions.size() + levelNames.size() + 2);
+    // bfloat16 reconstructions, the two with the projection too and the fast end), scaling,
+    // precompute runs, peak.
+    const int steps = static_cast<int>(
+        levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() + depths.size() +
+                             resolutions.size() + 2 * tolerances.size() + 5) +
+        scaleSides.size() + sampleCounts.size() + bounceCounts.size() + resolutions.size() +
+        levelNames.size() + 2);
     ProgressBar bar("bench");
     int done = 0;
     auto tick = [&] { bar.update(++done, steps); };
@@ -829,17 +830,18 @@ int runBench(const BenchOptions& options) {
         std::uintmax_t bytes = 0;
         for (const auto& e : fs::directory_iterator(tmp, ec))
             bytes += e.file_size();
+        // The bounce sweep's rows, and the all-bounce run they compare with: the level's other
+        // variants (its own albedos) are precomputed here, after the timing, into the same
+        // cache; then the default relight against the reference.
+        const bool bounceSweep = bounces > 0 || (samples == CacheOptions{}.samples &&
+                                                 resolution == kDefaultResolution);
         std::string level, relRmse, bias;
-        if (bounces > 0 || (bouncePrepared && samples == 2520 && resolution == kDefaultResolution)) {
-            // The level's other variants (its own albedos) are precomputed here, after the
-            // timing, into the same cache; then the default relight against the reference.
-            if (bouncePrepared && !bouncePrepared->reference.empty()) {
-                const Measured m = measure(*bouncePrepared, cache, MrtSettings{}, 5, 0);
-                level = bounceLevel;
-                relRmse = fmt(m.error.relRmse);
-                bias = fmt(m.error.meanBias);
-                bounceRows.push_back({bounces, sum.transfer, wall, bytes, m.error});
-            }
+        if (bounceSweep && bouncePrepared && !bouncePrepared->reference.empty()) {
+            const Measured m = measure(*bouncePrepared, cache, MrtSettings{}, 5, 0);
+            level = bounceLevel;
+            relRmse = fmt(m.error.relRmse);
+            bias = fmt(m.error.meanBias);
+            bounceRows.push_back({bounces, sum.transfer, wall, bytes, m.error});
         }
         precompute.row(samples, resolution, fmt(wall), fmt(sum.transfer), fmt(sum.prior),
                        fmt(sum.bases), fmt(interfacesMs), bytes, bounces, level, relRmse, bias);
@@ -860,7 +862,7 @@ int runBench(const BenchOptions& options) {
     for (int resolution : resolutions)
         precomputeOnce(2520, resolution, 0);
     for (int bounces : bounceCounts)
-        precomputeOnce(2520, kDefaultResolution, bounces);
+        precomputeOnce(CacheOptions{}.samples, kDefaultResolution, bounces);
     bar.finish();
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
@@ -1002,7 +1004,8 @@ int runBench(const BenchOptions& options) {
                << rows[i].depth << " | " << (rows[i].carry ? "on" : "off") << " | "
                << fmt(rows[i].tolerance) << " | " << (rows[i].tail ? "on" : "off") << " | "
                << precisionName(rows[i].reconstruct) << " | " << precisionName(rows[i].project)
-               << " | " << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse) << " |\n";
+               << " | " << fmt(rows[i].m.total.median) << " | " << fmt(rows[i].m.error.relRmse)
+               << " |\n";
     md << "\n## Full relight against level size (random perfect mazes, default settings)\n\n"
        << "Stage throughput in GFLOP/s (the projection counts only the columns with direct "
           "light, as run) and as a fraction of the FMA peak above.\n\n"
@@ -1031,9 +1034,10 @@ int runBench(const BenchOptions& options) {
           "cache, and the default relight of " << bounceLevel << " against the reference.\n\n"
        << "| bounces | transfer ms | precompute wall ms | cache MiB | rel_rmse | mean_bias |\n"
        << "| --- | --- | --- | --- | --- | --- |\n";
-    std::stable_sort(bounceRows.begin(), bounceRows.end(), [](const BounceRow& a, const BounceRow& b) {
-        return (a.bounces == 0 ? INT_MAX : a.bounces) < (b.bounces == 0 ? INT_MAX : b.bounces);
-    });
+    // Every bounce (0) goes last.
+    auto order = [](const BounceRow& r) { return r.bounces == 0 ? INT_MAX : r.bounces; };
+    std::stable_sort(bounceRows.begin(), bounceRows.end(),
+                     [&](const BounceRow& a, const BounceRow& b) { return order(a) < order(b); });
     for (const BounceRow& r : bounceRows)
         md << "| " << (r.bounces == 0 ? std::string("all") : std::to_string(r.bounces)) << " | "
            << fmt(r.transferMs) << " | " << fmt(r.wallMs) << " | "
@@ -1106,7 +1110,8 @@ int runBench(const BenchOptions& options) {
           "'scaling.csv' using "
        << scaling.column("modules").substr(1) << ":(" << scaling.column("modules")
        << "*0.002) skip 1 with lines dt 2 title 'linear, 2 us per module'\n";
-    gp << "set key outside\nunset logscale y\nset output 'precompute.png'\nset title 'Precompute, five module types'\n"
+    gp << "set key outside\nunset logscale y\nset output 'precompute.png'\n"
+          "set title 'Precompute, five module types'\n"
           "set xlabel 'light samples (resolution 8)'\nset ylabel 'wall ms'\n"
        << "plot 'precompute.csv' using (" << precompute.column("resolution") << " == 8 && "
        << precompute.column("bounces") << " == 0 ? "

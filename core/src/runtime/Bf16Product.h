@@ -1,9 +1,10 @@
 #pragma once
 // out = A B with A and B rounded to bfloat16 and the sums in float: the reconstruction's and
 // the projection's product when MrtSettings::reconstruct or ::project is BFloat16. With
-// AVX512-BF16 one vdpbf16ps does 32 multiply-adds (two per float lane) where an FMA does 16, and A takes half
-// the bytes; bfloat16 keeps 8 bits of significand, so each factor is off by at most 2^-8 of
-// itself (the bench's "Vertex products in bfloat16" table gives what that does to the answer).
+// AVX512-BF16 one vdpbf16ps does 32 multiply-adds (two per float lane) where an FMA does 16,
+// and A takes half the bytes; bfloat16 keeps 8 bits of significand, so each factor is off by
+// at most 2^-8 of itself (the bench's "Vertex products in bfloat16" table gives what that
+// does to the answer).
 //
 // A is packed once, at solver construction (Bf16Operator.h has the layout). B is rounded
 // per product: a column's consecutive values are its pairs.

@@ -846,7 +846,8 @@ void MrtSolver::reconstructProduct(const Channel& ch, int k,
         small_product::setProduct(ch.reconstruct.leftCols(k), xs.topRows(k), out);
 }
 
-void MrtSolver::projectProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& ed,
+void MrtSolver::projectProduct(const Channel& ch, int k,
+                               const Eigen::Ref<const Eigen::MatrixXf>& ed,
                                Eigen::Ref<Eigen::MatrixXf> out) const {
     const bool exchange = m_settings.depth > 0;
     if (!ch.projectBf16.empty())

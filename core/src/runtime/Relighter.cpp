@@ -100,17 +100,15 @@ Result<RelightSettings> relightSettingsFromJson(const Json& json, const std::str
             return Error{context + ".probe_direct: expected \"exact\" or \"basis\""};
         base.probeDirect = d.get<std::string>();
     }
-    if (json.contains("reconstruct")) {
-        const Json& r = json["reconstruct"];
+    // The per-vertex products' arithmetic: both keys take the same two names.
+    for (auto [key, field] : {std::pair{"reconstruct", &RelightSettings::reconstruct},
+                              std::pair{"project", &RelightSettings::project}}) {
+        if (!json.contains(key))
+            continue;
+        const Json& r = json[key];
         if (!r.is_string() || !precisionFromName(r.get<std::string>()))
-            return Error{context + ".reconstruct: expected \"fp32\" or \"bf16\""};
-        base.reconstruct = r.get<std::string>();
-    }
-    if (json.contains("project")) {
-        const Json& r = json["project"];
-        if (!r.is_string() || !precisionFromName(r.get<std::string>()))
-            return Error{context + ".project: expected \"fp32\" or \"bf16\""};
-        base.project = r.get<std::string>();
+            return Error{context + "." + key + ": expected \"fp32\" or \"bf16\""};
+        base.*field = r.get<std::string>();
     }
     return base;
 }
@@ -128,15 +126,15 @@ Result<MrtSettings> mrtSettingsOf(const RelightSettings& settings) {
     const auto basis = basisTypeFromName(settings.basis);
     if (!basis)
         return Error{"unknown basis \"" + settings.basis + "\""};
-    const auto reconstruct = precisionFromName(settings.reconstruct);
-    if (!reconstruct)
-        return Error{"unknown reconstruct precision \"" + settings.reconstruct + "\""};
-    const auto project = precisionFromName(settings.project);
-    if (!project)
-        return Error{"unknown project precision \"" + settings.project + "\""};
     MrtSettings mrt;
-    mrt.reconstruct = *reconstruct;
-    mrt.project = *project;
+    for (auto [key, text, precision] :
+         {std::tuple{"reconstruct", &settings.reconstruct, &mrt.reconstruct},
+          std::tuple{"project", &settings.project, &mrt.project}}) {
+        const auto parsed = precisionFromName(*text);
+        if (!parsed)
+            return Error{std::string("unknown ") + key + " precision \"" + *text + "\""};
+        *precision = *parsed;
+    }
     mrt.basis = *basis;
     mrt.k = settings.k;
     mrt.depth = settings.depth;

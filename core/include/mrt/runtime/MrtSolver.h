@@ -61,8 +61,8 @@ struct MrtSettings {
     /// reconstruction: 4 096 modules (32 MB) 3.6-4.1 against 3.9-4.8 ms; 1 024 (8 MB) 0.84
     /// against 0.70-0.74, where the answer stays in cache and streaming loses.
     std::size_t streamFromBytes = std::size_t(16) << 20;
-    /// The reconstruction's arithmetic (see Precision); the bench's "Precision"
-    /// table gives what bfloat16 saves and costs on each sample level.
+    /// The reconstruction's arithmetic (see Precision); the bench's "Vertex products in
+    /// bfloat16" table gives what bfloat16 saves and costs on each sample level.
     Precision reconstruct = Precision::Float32;
     /// The projection's arithmetic (see Precision): the direct light at the vertices is
     /// rounded to bfloat16 before it meets [P; Q + G P] (a relative 2^-9 per value).
