@@ -1,47 +1,25 @@
 // Runs the real `mrt` binary, as users and scripts do.
+#include "CliRun.h"
 #include "mrt/level/Level.h"
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
-struct CliRun {
-    int exitCode = -1;
-    std::string out;
-    std::string err;
-};
+using mrt::test::CliRun;
+using mrt::test::runMrt;
 
 std::string slurp(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
     std::stringstream ss;
     ss << f.rdbuf();
     return ss.str();
-}
-
-CliRun runMrt(const std::string& args) {
-    const std::string errPath = ::testing::TempDir() + "mrt_cli_stderr.txt";
-    const std::string cmd = std::string(MRT_BIN_DIR) + "/mrt " + args + " 2>" + errPath;
-    CliRun r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe)
-        return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0)
-        r.out.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(errPath);
-    return r;
 }
 
 const std::string kLevels = std::string(MRT_SOURCE_DIR) + "/levels/";
@@ -90,7 +68,7 @@ TEST(Cli, SolveClosedRoomReportsTheEnergyBalance) {
 }
 
 TEST(Cli, SolveWritesAPlyWithTheDocumentedProperties) {
-    const std::string ply = ::testing::TempDir() + "mrt_cli_lit.ply";
+    const std::string ply = mrt::test::processTempPath("mrt_cli_lit") + ".ply";
     std::filesystem::remove(ply);
     CliRun r = runMrt("solve " + kLevels + "default.json --json --resolution 4 -o " + ply);
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -123,6 +101,7 @@ TEST(Cli, SolveWritesAPlyWithTheDocumentedProperties) {
     EXPECT_NEAR(indirect, j["power"]["indirect"].get<double>(), 1e-4 * indirect);
     const std::size_t triangles = j["triangles"].get<std::size_t>();
     EXPECT_EQ(data.size(), headerEnd + 11 + vertices * 64 + triangles * 13);
+    std::filesystem::remove(ply);
 }
 
 TEST(Cli, SolveRefusesALevelTooLargeForMemoryBeforeAllocating) {
@@ -132,10 +111,11 @@ TEST(Cli, SolveRefusesALevelTooLargeForMemoryBeforeAllocating) {
     for (int z = 0; z < 30; ++z)
         for (int x = 0; x < 30; ++x)
             level["cells"].push_back({{"x", x}, {"z", z}, {"module", "cross"}});
-    const std::string path = ::testing::TempDir() + "mrt_cli_huge_hall.json";
+    const std::string path = mrt::test::processTempPath("mrt_cli_huge_hall") + ".json";
     std::ofstream(path) << level.dump();
     CliRun r = runMrt("solve " + path + " --resolution 12");
     EXPECT_EQ(r.exitCode, 2);
-    EXPECT_NE(r.err.find("mrt_cli_huge_hall.json"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("too large"), std::string::npos) << r.err;
+    std::filesystem::remove(path);
 }

@@ -1,46 +1,18 @@
 // Runs the real `mrt script`, as CI does.
+#include "CliRun.h"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace {
 
-struct CliRun {
-    int exitCode = -1;
-    std::string out;
-    std::string err;
-};
-
-CliRun runMrt(const std::string& args) {
-    const std::string errPath =
-        ::testing::TempDir() + "mrt_script_cli_stderr_" + std::to_string(::getpid()) + ".txt";
-    const std::string cmd = std::string(MRT_BIN_DIR) + "/mrt " + args + " 2>" + errPath;
-    CliRun r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe)
-        return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0)
-        r.out.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream f(errPath);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    r.err = ss.str();
-    return r;
-}
+using mrt::test::CliRun;
+using mrt::test::runMrt;
 
 const std::string kData = std::string(MRT_TEST_DATA_DIR) + "/";
 const std::string kScripts = std::string(MRT_SOURCE_DIR) + "/tests/scripts/";
-const std::string kOut = " --output-dir " + ::testing::TempDir() + "mrt_script_cli_out";
+const std::string kOut = " --output-dir " + mrt::test::processTempPath("mrt_script_cli_out");
 
 TEST(ScriptCli, AFailingScriptExitsOneNamingScriptStepAndValues) {
     CliRun r = runMrt("script " + kData + "script_fails_at_step.json" + kOut);
