@@ -2,9 +2,14 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Module caches the test processes of one ctest run share (TestCache.h), emptied first by
-# the test_cache fixture so that no run reads what an older build wrote.
+# the test_cache fixture so that no run reads what an older build wrote. MRT_TEST_CACHE_SEED
+# names caches to start from instead: the sanitizer pass of tools/bootstrap.sh starts from
+# those the plain pass just wrote (README, "Stability").
 set(MRT_TEST_CACHE_DIR ${CMAKE_BINARY_DIR}/test_cache)
-add_test(NAME test_cache.reset COMMAND ${CMAKE_COMMAND} -E rm -rf ${MRT_TEST_CACHE_DIR})
+set(MRT_TEST_CACHE_SEED "" CACHE PATH "Module caches the tests start from (empty: none)")
+add_test(NAME test_cache.reset
+         COMMAND ${CMAKE_COMMAND} -DDIR=${MRT_TEST_CACHE_DIR} -DSEED=${MRT_TEST_CACHE_SEED}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/reset_test_cache.cmake)
 set_tests_properties(test_cache.reset PROPERTIES FIXTURES_SETUP test_cache)
 
 # One executable per unit, each discovered test is one ctest entry.

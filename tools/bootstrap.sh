@@ -59,10 +59,17 @@ test)
     # targets' smoke runs (fuzz.*): clang, build-asan/, no editor (the Vulkan driver is not
     # instrumented). -O2 with Eigen's own asserts off: at -O1 Eigen's unexpanded templates made
     # the suite several times slower, and ASan checks every access anyway (README "Stability").
+    # The pass starts from the module caches the plain pass wrote (build/test_cache): each
+    # setting's precompute took about 30 s under the sanitizers, once per cache folder, and
+    # the tests that check the precompute itself still run it there, from empty folders of
+    # their own. It also checks that files a GCC build wrote load in a clang build.
     if [ "$sanitize" = 1 ]; then
+        seed=""
+        if [ -d build/test_cache ]; then seed="$PWD/build/test_cache"; fi
         cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
             "-DCMAKE_CXX_FLAGS_DEBUG=-O2 -g1 -DEIGEN_NO_DEBUG" \
-            -DMRT_BUILD_EDITOR=OFF -DCMAKE_CXX_COMPILER=clang++-14 -DMRT_FUZZ=ON
+            -DMRT_BUILD_EDITOR=OFF -DCMAKE_CXX_COMPILER=clang++-14 -DMRT_FUZZ=ON \
+            "-DMRT_TEST_CACHE_SEED=$seed"
         cmake --build build-asan -j "$jobs"
         # The bench smoke and the probe accuracy study on the sample levels take about 4 and 5
         # minutes under the sanitizers here (the other 231 tests: 15 minutes on one core), and every
