@@ -217,6 +217,21 @@ template <typename F> std::chrono::microseconds timed(F&& f) {
 // A child saves a large level over a small one through saveLevel (serialize, write, fsync,
 // rename) and is SIGKILLed during the write; the level file left must load and be exactly
 // the old level or exactly the new one.
+// Rows of the 256-wide level the next test saves: 3.9 MB of JSON, whose write lasts about
+// 15 ms. Every try serializes it once, 0.38 s here, but 5.4 s under AddressSanitizer, where
+// forking costs too: there an eighth of it, whose write still lasts milliseconds.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kKilledLevelRows = 32;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr int kKilledLevelRows = 32;
+#else
+constexpr int kKilledLevelRows = 250;
+#endif
+#else
+constexpr int kKilledLevelRows = 250;
+#endif
+
 TEST_F(AtomicFileTest, KilledLevelSaveLeavesTheOldLevelLoadable) {
     const std::string path = (m_dir / "level.json").string();
     Level oldLevel;
@@ -225,7 +240,7 @@ TEST_F(AtomicFileTest, KilledLevelSaveLeavesTheOldLevelLoadable) {
     Level newLevel;
     newLevel.name = "new";
     newLevel.settings["resolution"] = 1;
-    for (int z = 0; z < 250; ++z)
+    for (int z = 0; z < kKilledLevelRows; ++z)
         for (int x = 0; x < 256; ++x) {
             Cell c;
             c.x = x;

@@ -14,12 +14,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A small, fast precompute: a cross at resolution 3 with a few samples.
+/// A small, fast precompute: a cross at resolution 3 with a few samples, and 16 rays per
+/// interface bin instead of 1296 (these tests are about files, not about light: the
+/// interface operators were most of their 17-37 s each under the sanitizers).
 PrecomputeSettings smallSettings() {
     PrecomputeSettings s;
     s.resolution = 3;
     s.prior.samples = 200;
     s.basis.kMax = 12;
+    s.interfaces.raysPerBin = 2;
     return s;
 }
 
@@ -213,9 +216,32 @@ TEST(ModuleCacheKey, ChangesWithEverythingThePrecomputeDependsOn) {
     EXPECT_TRUE(changed([](auto& s, auto&) { s.basis.truncation = 1e-10; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.basis = 31; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.positions = 5; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.directions = 5; }));
+    EXPECT_TRUE(changed([](auto& s, auto&) { s.interfaces.raysPerBin = 3; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.materials.wall.z = 0.51; }));
     EXPECT_TRUE(changed([](auto&, auto& w) { w.type = ModuleType::Tee; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.bounces = 20; }));
     EXPECT_TRUE(changed([](auto& s, auto&) { s.bounces = 1; }));
     EXPECT_FALSE(changed([](auto& s, auto&) { s.bounces = 0; })); // every bounce: the default
+}
+
+// The interface operators are shared by every variant and basis size: their key follows the
+// settings they are computed from and nothing else.
+TEST(ModuleCacheKey, InterfaceKeyFollowsOnlyTheInterfaceSettings) {
+    const PrecomputeSettings base = smallSettings();
+    const auto key = interfaceKey(base);
+    auto changed = [&](auto edit) {
+        PrecomputeSettings s = base;
+        edit(s);
+        return interfaceKey(s) != key;
+    };
+    EXPECT_TRUE(changed([](auto& s) { s.resolution = 4; }));
+    EXPECT_TRUE(changed([](auto& s) { s.cellSize = 3; }));
+    EXPECT_TRUE(changed([](auto& s) { s.interfaces.positions = 5; }));
+    EXPECT_TRUE(changed([](auto& s) { s.interfaces.directions = 5; }));
+    EXPECT_TRUE(changed([](auto& s) { s.interfaces.basis = 31; }));
+    EXPECT_TRUE(changed([](auto& s) { s.interfaces.raysPerBin = 3; }));
+    EXPECT_FALSE(changed([](auto& s) { s.basis.kMax = 13; }));
+    EXPECT_FALSE(changed([](auto& s) { s.basis.truncation = 1e-10; }));
+    EXPECT_FALSE(changed([](auto& s) { s.bounces = 20; }));
 }

@@ -87,7 +87,7 @@ TEST(MrtSolver, FullRankOnAPriorLightMatchesTheReference) {
 }
 
 TEST(MrtSolver, HeldOutLightErrorIsTheBasisTruncationError) {
-    const std::string dir = tempCacheDir("k8");
+    const std::string dir = tempCacheDir("k64"); // shared with the next test: same settings
     ModuleCache cache(dir, settingsWithKMax(64));
     const Vec3 heldOut{1.37, 2.91, 0.83}; // not on the prior's grid
     for (int rotation : {0, 270}) {
@@ -121,7 +121,7 @@ TEST(MrtSolver, HeldOutLightErrorIsTheBasisTruncationError) {
 }
 
 TEST(MrtSolver, ErrorFallsWithKOnAHeldOutLight) {
-    const std::string dir = tempCacheDir("sweep");
+    const std::string dir = tempCacheDir("k64");
     ModuleCache cache(dir, settingsWithKMax(64));
     const Level level = oneModule(90, {2.63, 1.18, 3.02});
     const test::Solved ref = test::solveLevel(level, kResolution, 1e-12);

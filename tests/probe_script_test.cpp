@@ -1,4 +1,5 @@
 // Scripts expect probe irradiance at a point ("expect": "probe_irradiance").
+#include "TestCache.h"
 #include "mrt/level/ScriptRunner.h"
 #include "mrt/runtime/LightProbes.h"
 
@@ -25,14 +26,16 @@ std::string script(const std::string& steps) {
     return R"({"format": "mrt-script", "version": 1, "steps": [)" + steps + "]}";
 }
 
-/// Runs with the MRT cache in a temporary folder (the runner reads MRT_CACHE_DIR).
+/// Runs with the tests' cache of default settings at resolution 4 (the runner reads
+/// MRT_CACHE_DIR; TestCache.h), its output in a temporary folder.
 class ProbeScript : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         s_dir = (fs::temp_directory_path() / ("mrt-probe-script-" + std::to_string(getpid())))
                     .string();
         fs::remove_all(s_dir);
-        setenv("MRT_CACHE_DIR", s_dir.c_str(), 1);
+        s_cache = test::cacheDir("defaults-r4");
+        setenv("MRT_CACHE_DIR", s_cache.c_str(), 1);
     }
     static void TearDownTestSuite() { fs::remove_all(s_dir); }
 
@@ -47,10 +50,10 @@ protected:
         return runner.run(*parsed);
     }
 
-    static std::string s_dir;
+    static std::string s_dir, s_cache;
 };
 
-std::string ProbeScript::s_dir;
+std::string ProbeScript::s_dir, ProbeScript::s_cache;
 
 } // namespace
 
@@ -71,7 +74,7 @@ TEST_F(ProbeScript, ValueAndReferenceExpectationsPass) {
     level.lights.push_back(light);
     RelightSettings settings;
     settings.resolution = 4;
-    settings.cacheDir = s_dir;
+    settings.cacheDir = s_cache;
     const auto probes = lightLevelProbes(level, settings);
     ASSERT_TRUE(probes) << probes.error();
     const double value = mean(*(*probes)->irradiance({5.1, 1.4, 2.2}, {-1, 0, 0}));
