@@ -184,18 +184,19 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             if (foldCarry)
                 exchange += carry;
             Channel& ch = ops->channels[c];
-            ch.project = project.cast<float>();
+            ch.project = paddedRows(project);
             ch.exchange = exchange.cast<float>();
-            ch.receive = receive.cast<float>();
-            ch.reconstruct = reconstruct.cast<float>();
+            ch.receive = paddedRows(receive);
+            // Its products write paddedRowCount(n) rows too, so their stores line up as well
+            // (324 x 64 times 64 x 144 in isolation: 58.6 us, 42.0 with the operator padded,
+            // 36.0 with the output too).
+            ch.reconstruct = paddedRows(reconstruct);
             if (settings.reconstruct == Precision::BFloat16) // without exchange: R
                 ch.reconstructBf16 = bf16::pack(settings.depth > 0
                                                     ? ch.reconstruct
                                                     : Eigen::MatrixXf(ch.reconstruct.leftCols(k)));
             if (settings.project == Precision::BFloat16) // without exchange: P
-                ch.projectBf16 = bf16::pack(settings.depth > 0
-                                                ? ch.project
-                                                : Eigen::MatrixXf(ch.project.topRows(k)));
+                ch.projectBf16 = bf16::pack(ch.project.topRows(settings.depth > 0 ? x : k));
         }
         group.ops = ops;
         if (linkCache) {
@@ -529,7 +530,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 lit.push_back(i);
         }
         const int count = static_cast<int>(lit.size());
-        const int rows = exchange ? static_cast<int>(g.ops->channels[0].project.rows()) : g.k;
+        const int rows = exchange ? g.k + f * g.openCount : g.k;
         projected[taskIndex(t)] = 2.0 * rows * n * count * channels;
         auto finish = [&](int column, int columns) { // the state and first send from y0
             const auto y = y0[t.group].middleCols(column, columns);
@@ -770,7 +771,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         // Column c * count + i of e: cell begin + i, channel c.
-        Mat e(g.vertices, channels * t.count);
+        Mat e(paddedRowCount(g.vertices), channels * t.count);
         for (const Block& b : blocks(t, channels)) {
             const Channel& ch = g.ops->channels[b.op];
             auto xs = x[t.group].middleCols(b.column, b.count);
@@ -785,7 +786,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
                 else if (!lastInX)
                     fields = (1 + tailFactor) * other - tailFactor * fields;
                 xs.topRows(g.k) = y0[t.group].middleCols(b.column, b.count).topRows(g.k);
-                small_product::addProduct(ch.receive, fields, xs.topRows(g.k));
+                small_product::addProduct(ch.receive.topRows(g.k), fields, xs.topRows(g.k));
             }
             reconstructProduct(ch, g.k, xs, out);
         }
@@ -834,6 +835,18 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     return result;
 }
 
+// Every column starts on 64 bytes. With a column of 324 floats (a module's vertices at
+// resolution 8) or 38 (k 22 plus a field), three of every four columns started inside a
+// cache line, and every 64-byte load of a product's operator split across two: in
+// isolation, the padded operator's product ran 1.5-1.75x faster (38 x 324 times 324 x 48:
+// 14.0 -> 8.0 us; 324 x 64 times 64 x 144: 64.1 -> 42.0 us). Products use topRows(rows).
+Eigen::MatrixXf MrtSolver::paddedRows(const Eigen::MatrixXd& m) {
+    Eigen::MatrixXf padded =
+        Eigen::MatrixXf::Zero(paddedRowCount(static_cast<int>(m.rows())), m.cols());
+    padded.topRows(m.rows()) = m.cast<float>();
+    return padded;
+}
+
 void MrtSolver::reconstructProduct(const Channel& ch, int k,
                                    const Eigen::Ref<const Eigen::MatrixXf>& xs,
                                    Eigen::Ref<Eigen::MatrixXf> out) const {
@@ -852,10 +865,8 @@ void MrtSolver::projectProduct(const Channel& ch, int k,
     const bool exchange = m_settings.depth > 0;
     if (!ch.projectBf16.empty())
         bf16::setProduct(ch.projectBf16, ed, out);
-    else if (exchange)
-        small_product::setProduct(ch.project, ed, out);
     else
-        small_product::setProduct(ch.project.topRows(k), ed, out);
+        small_product::setProduct(ch.project.topRows(exchange ? out.rows() : k), ed, out);
 }
 
 MrtSolver::Blocks MrtSolver::blocks(const CellTask& t, int channels) const {

@@ -254,7 +254,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                         const int col = c * m + j;
                         const Channel& ch = g.ops->channels[g.channelOps == 1 ? 0 : c];
                         xNew.head(g.k) = next.y0[gi].col(col).head(g.k);
-                        xNew.head(g.k).noalias() += ch.receive * in;
+                        xNew.head(g.k).noalias() += ch.receive.topRows(g.k) * in;
                         sNew = next.y0[gi].col(col).tail(fs);
                         sNew.noalias() += ch.exchange * in;
                         if (carries)
@@ -336,7 +336,7 @@ MrtResult MrtSolver::update(const std::vector<Vec3>& direct, bool singleChannel,
                     for (std::size_t i = 0; i < list.size(); ++i)
                         xs.col(static_cast<int>(i)) = next.x[gi].col(
                             c * m + m_cellSlot[static_cast<std::size_t>(list[i])].second);
-                    out[c].resize(g.vertices, xs.cols());
+                    out[c].resize(paddedRowCount(g.vertices), xs.cols());
                     reconstructProduct(g.ops->channels[g.channelOps == 1 ? 0 : c], g.k, xs, out[c]);
                 }
                 for (std::size_t i = 0; i < list.size(); ++i) {

@@ -228,11 +228,16 @@ private:
     /// coefficients and the fields it received. It sends s = s0 + X c (+ what it carries on),
     /// where s0 = Q e_d + G P e_d is what it sends before any light arrives.
     struct Channel {
-        Eigen::MatrixXf project;     ///< [P; Q + G P]: (k + f S) x n, e_d -> [w0; s0]
+        /// [P; Q + G P]: (k + f S) x n, e_d -> [w0; s0]; stored with paddedRows (use
+        /// topRows(k + f S)), as are receive and reconstruct
+        Eigen::MatrixXf project;
         /// X = K + G J: f S x f S, incoming -> outgoing fields (+ the carry, at depth 1)
         Eigen::MatrixXf exchange;
         Eigen::MatrixXf receive;     ///< J = [J_E1 ... J_ES]: k x f S, incoming fields -> w - w0
-        Eigen::MatrixXf reconstruct; ///< [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance
+        /// [R | Pin_E1 ...]: n x (k + f S), x -> indirect irradiance. Its products write all
+        /// paddedRowCount(n) rows, so that their stores line up too: the first n are the
+        /// vertices'.
+        Eigen::MatrixXf reconstruct;
         /// reconstruct (its first k columns without exchange) packed in bfloat16, when
         /// MrtSettings::reconstruct asks for it; empty otherwise.
         Bf16Operator reconstructBf16;
@@ -290,8 +295,14 @@ private:
     /// out[1], ... (float); bit c of the answer is set when out[c] is not all zero.
     int gatherDirect(const std::vector<Vec3>& direct, int cell, int first, int channels,
                      float* const* out) const;
+    /// n rounded up to a multiple of 16: a column of that many floats is 64-byte aligned.
+    static int paddedRowCount(int n) { return (n + 15) / 16 * 16; }
+    /// m in float with its rows padded by zeros to paddedRowCount(rows): every column starts
+    /// on 64 bytes. The operators stored so are used through topRows(rows).
+    static Eigen::MatrixXf paddedRows(const Eigen::MatrixXd& m);
     /// out = the channel's reconstruction of the states xs (k + f S rows, k without
-    /// exchange), in the precision the settings ask for.
+    /// exchange), in the precision the settings ask for: paddedRowCount(n) rows of which the
+    /// first n are the cell's vertices.
     void reconstructProduct(const Channel& ch, int k, const Eigen::Ref<const Eigen::MatrixXf>& xs,
                             Eigen::Ref<Eigen::MatrixXf> out) const;
     /// out = the channel's projection of the direct light ed (one column per cell and
