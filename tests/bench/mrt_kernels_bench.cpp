@@ -108,6 +108,8 @@ void directLight(benchmark::State& state, const std::string& name) {
 } // namespace
 
 BENCHMARK_CAPTURE(relight, default_d2_k16, "default", 2, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, teaser_d1_k16, "teaser", 1, 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(relight, teaser_d2_k16, "teaser", 2, 16)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d1_k22, "cedec_scale", 1, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22, "cedec_scale", 2, 22)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(relight, cedec_scale_d2_k22_bf16, "cedec_scale", 2, 22, Precision::BFloat16)

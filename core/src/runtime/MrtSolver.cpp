@@ -471,11 +471,15 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     const int groups = static_cast<int>(m_groups.size());
     const bool exchange = m_settings.depth > 0;
     // The stages run on the worker threads from kThreadFrom cells, where splitting pays for
-    // the synchronisation. The bounce loop waits for every thread once per iteration (about
-    // 1 us in parallelRounds); from 16 cells that pays: teaser (19 cells) propagates in 0.033
-    // against 0.039 ms serial, cedec_scale (36) in 0.076 against 0.098, while default (12)
-    // loses, 0.032 against 0.027.
+    // the synchronisation; the bounce loop only from kPartsFrom, where each thread has a part
+    // of the level of its own. Below that a level is one part whose slices go to whichever
+    // thread is free, so every iteration reads fields the other core wrote (a cache line
+    // passed between the cores costs 0.4-0.5 us here) and waits at a barrier. Measured
+    // (mrt_kernels_bench, alternated twice): teaser's loop 0.049-0.053 ms threaded against
+    // 0.026-0.036 serial, cedec_scale's at depth 1 0.088-0.090 against 0.061-0.063, at depth 2
+    // 0.097-0.099 against 0.092-0.096.
     const bool threaded = m_cellSlot.size() >= kThreadFrom;
+    const bool threadedLoop = m_cellSlot.size() >= kPartsFrom;
     // Every stage hands out the same tasks in the same parts (planTasks), so a core works on
     // the cells whose state it wrote in the stage before.
     auto forCellTasks = [&](const std::function<void(const CellTask&)>& body) {
@@ -730,7 +734,7 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // in one parallel loop for all iterations (parallelRounds): starting one per
         // iteration cost about 3 us each on this VM, 8 % of maze16's loop.
         int rounds = 0;
-        if (threaded) {
+        if (threadedLoop) {
             rounds = parallelRounds(m_partBegin, m_settings.maxIterations, iterate, another);
         } else {
             for (bool more = true; more && rounds < m_settings.maxIterations; ++rounds) {

@@ -336,7 +336,8 @@ private:
     /// The tasks of worker thread p are [m_partBegin[p], m_partBegin[p + 1]) (planTasks).
     std::vector<std::size_t> m_partBegin;
     /// Levels from kThreadFrom cells run their stages on the worker threads (relight() says
-    /// why); from kPartsFrom cells each thread has its own part of the level (planTasks).
+    /// why); from kPartsFrom cells each thread has its own part of the level (planTasks), and
+    /// only then does the bounce loop run on all threads.
     static constexpr std::size_t kThreadFrom = 16, kPartsFrom = 64;
     void planTasks(const std::vector<int>& rowOrder);
     /// Columns of a slice that one operator covers: `count` columns from `column` of the
