@@ -1,5 +1,5 @@
-# test_cache.reset: empty the tests' shared module caches (DIR), then copy in SEED's
-# caches when it names a folder that exists. Run as `cmake -DDIR=... -DSEED=... -P`.
+# test_cache.reset: empty the tests' shared module caches (DIR), then, when SEED is set, copy
+# in the caches of that folder (an error if it is not one). Run as `cmake -DDIR=... -DSEED=... -P`.
 if(NOT DIR)
   message(FATAL_ERROR "reset_test_cache.cmake: DIR is not set")
 endif()
