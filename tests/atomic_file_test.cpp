@@ -214,24 +214,25 @@ template <typename F> std::chrono::microseconds timed(F&& f) {
                                                                  start);
 }
 
-// A child saves a large level over a small one through saveLevel (serialize, write, fsync,
-// rename) and is SIGKILLed during the write; the level file left must load and be exactly
-// the old level or exactly the new one.
 // Rows of the 256-wide level the next test saves: 3.9 MB of JSON, whose write lasts about
 // 15 ms. Every try serializes it once, 0.38 s here, but 5.4 s under AddressSanitizer, where
 // forking costs too: there an eighth of it, whose write still lasts milliseconds.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kKilledLevelRows = 32;
+#if defined(__SANITIZE_ADDRESS__) // GCC's way to say it
+#define MRT_TEST_UNDER_ASAN
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr int kKilledLevelRows = 32;
-#else
-constexpr int kKilledLevelRows = 250;
+#if __has_feature(address_sanitizer) // clang's
+#define MRT_TEST_UNDER_ASAN
 #endif
+#endif
+#if defined(MRT_TEST_UNDER_ASAN)
+constexpr int kKilledLevelRows = 32;
 #else
 constexpr int kKilledLevelRows = 250;
 #endif
 
+// A child saves a large level over a small one through saveLevel (serialize, write, fsync,
+// rename) and is SIGKILLed during the write; the level file left must load and be exactly
+// the old level or exactly the new one.
 TEST_F(AtomicFileTest, KilledLevelSaveLeavesTheOldLevelLoadable) {
     const std::string path = (m_dir / "level.json").string();
     Level oldLevel;

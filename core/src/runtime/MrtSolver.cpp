@@ -187,10 +187,7 @@ MrtSolver::MrtSolver(const Level& level, const LevelMesh& mesh, ModuleCache& cac
             ch.project = paddedRows(project);
             ch.exchange = exchange.cast<float>();
             ch.receive = paddedRows(receive);
-            // Its products write paddedRowCount(n) rows too, so their stores line up as well
-            // (324 x 64 times 64 x 144 in isolation: 58.6 us, 42.0 with the operator padded,
-            // 36.0 with the output too).
-            ch.reconstruct = paddedRows(reconstruct);
+            ch.reconstruct = paddedRows(reconstruct); // its products write the padded rows too
             if (settings.reconstruct == Precision::BFloat16) // without exchange: R
                 ch.reconstructBf16 = bf16::pack(settings.depth > 0
                                                     ? ch.reconstruct
@@ -843,7 +840,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
 // resolution 8) or 38 (k 22 plus a field), three of every four columns started inside a
 // cache line, and every 64-byte load of a product's operator split across two: in
 // isolation, the padded operator's product ran 1.5-1.75x faster (38 x 324 times 324 x 48:
-// 14.0 -> 8.0 us; 324 x 64 times 64 x 144: 64.1 -> 42.0 us). Products use topRows(rows).
+// 14.0 -> 8.0 us; 324 x 64 times 64 x 144: 64.1 -> 42.0 us, and 36.0 when the output's
+// columns are padded too, as the reconstruction's are). Products use topRows(rows).
 Eigen::MatrixXf MrtSolver::paddedRows(const Eigen::MatrixXd& m) {
     Eigen::MatrixXf padded =
         Eigen::MatrixXf::Zero(paddedRowCount(static_cast<int>(m.rows())), m.cols());
