@@ -12,6 +12,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <thread>
+
 
 using namespace mrt;
 
@@ -321,6 +324,74 @@ TEST(MrtPropagation, SameInputSameOutputBitForBit) {
     EXPECT_EQ(a.iterations, b.iterations);
     for (std::size_t i = 0; i < a.indirect.size(); ++i)
         ASSERT_EQ(a.indirect[i], b.indirect[i]) << i;
+}
+
+TEST(MrtPropagation, AReusedSolverAnswersAsAFreshOne) {
+    // A solver keeps its matrices from one relight to the next, and takes back the state it
+    // handed to `keep`: whatever the last relight left there (other lights, other lit
+    // cells, one channel) must not reach the next answer, nor the state it keeps. Run on
+    // maze8, where the stages and the bounce loop are threaded, and from two threads at once
+    // (one of them then relights with matrices of its own).
+    const LitLevel& lit = maze8();
+    const LevelMesh& mesh = *lit.mesh;
+    // The other light: a third of the level dark, the rest dimmer and redder.
+    std::vector<Vec3> other = lit.direct;
+    std::vector<std::uint8_t> otherLit(lit.level.cells.size(), 1);
+    for (int cell = 0; cell < static_cast<int>(lit.level.cells.size()); ++cell)
+        for (int i = 0; i < mesh.cellVertexCount(cell); ++i) {
+            Vec3& d = other[static_cast<std::size_t>(mesh.cellFirstVertex(cell) + i)];
+            d = cell % 3 == 0 ? Vec3{} : Vec3{d.x * 0.7, d.y * 0.2, d.z * 0.1};
+            otherLit[static_cast<std::size_t>(cell)] = cell % 3 != 0;
+        }
+    const MrtSolver fresh(lit.level, mesh, sharedCache(), atDepth(2));
+    MrtSolver::WarmState expectedState;
+    const MrtResult expected = fresh.relight(lit.direct, false, true, nullptr, {}, &expectedState);
+
+    auto expectSame = [&](const MrtResult& r, const MrtSolver::WarmState& state) {
+        EXPECT_EQ(r.iterations, expected.iterations);
+        ASSERT_EQ(r.indirect.size(), expected.indirect.size());
+        for (std::size_t i = 0; i < r.indirect.size(); ++i)
+            ASSERT_EQ(r.indirect[i], expected.indirect[i]) << "vertex " << i;
+        ASSERT_EQ(r.coefficients.size(), expected.coefficients.size());
+        for (std::size_t i = 0; i < r.coefficients.size(); ++i) {
+            ASSERT_EQ(r.coefficients[i], expected.coefficients[i]) << i;
+            ASSERT_EQ(r.directCoefficients[i], expected.directCoefficients[i]) << i;
+        }
+        for (std::size_t i = 0; i < r.incomingFields.size(); ++i)
+            ASSERT_EQ(r.incomingFields[i], expected.incomingFields[i]) << i;
+        ASSERT_EQ(state.x.size(), expectedState.x.size());
+        for (std::size_t g = 0; g < state.x.size(); ++g) {
+            const auto m = static_cast<Eigen::Index>(3 * expectedState.groupCells[g]);
+            // Only the columns the relight wrote are read (all three channels here).
+            EXPECT_EQ(state.x[g].leftCols(m), expectedState.x[g].leftCols(m)) << g;
+            EXPECT_EQ(state.y0[g].leftCols(m), expectedState.y0[g].leftCols(m)) << g;
+            EXPECT_EQ(state.sent[g].leftCols(m), expectedState.sent[g].leftCols(m)) << g;
+            EXPECT_EQ(state.notified[g].leftCols(m), expectedState.notified[g].leftCols(m)) << g;
+        }
+        EXPECT_EQ(state.sentNorm2, expectedState.sentNorm2);
+    };
+
+    const MrtSolver reused(lit.level, mesh, sharedCache(), atDepth(2));
+    MrtSolver::WarmState state;
+    reused.relight(other, false, true, &otherLit, {}, &state);
+    reused.relight(other, false, false, &otherLit);
+    const MrtResult again = reused.relight(lit.direct, false, true, nullptr, {}, &state);
+    expectSame(again, state);
+
+    std::array<MrtResult, 2> concurrent;
+    std::array<MrtSolver::WarmState, 2> states;
+    std::array<std::thread, 2> threads;
+    for (int t = 0; t < 2; ++t)
+        threads[t] = std::thread([&, t] {
+            for (int round = 0; round < 3; ++round) {
+                reused.relight(other, false, true, &otherLit, {}, &states[t]);
+                concurrent[t] = reused.relight(lit.direct, false, true, nullptr, {}, &states[t]);
+            }
+        });
+    for (std::thread& t : threads)
+        t.join();
+    for (int t = 0; t < 2; ++t)
+        expectSame(concurrent[t], states[t]);
 }
 
 TEST(MrtPropagation, TheTailBringsAnEarlyStopCloserToTheConvergedAnswer) {

@@ -17,6 +17,7 @@
 #include <map>
 #include <numeric>
 #include <tuple>
+#include <utility>
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
@@ -492,9 +493,29 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // any light arrives) and the state x = [w; incoming fields], each (k + f S) x 3 m with
     // channel-major column blocks (column c * m + j: cell j, channel c).
     auto start = std::chrono::steady_clock::now();
+    // The matrices of the last relight, resized in place (a no-op at the same size): the
+    // solver's own, or this relight's when another holds them. `keep` is overwritten below,
+    // so its matrices (moved there at the end of the last relight) serve as well.
+    Scratch ownScratch;
+    std::unique_lock<std::mutex> scratchLock(m_scratchMutex, std::try_to_lock);
+    Scratch& buffers = scratchLock.owns_lock() ? m_scratch : ownScratch;
+    if (keep) {
+        auto take = [](std::vector<Mat>& to, std::vector<Mat>& from) {
+            if (to.empty())
+                to = std::move(from);
+        };
+        take(buffers.y0, keep->y0);
+        take(buffers.x, keep->x);
+        take(buffers.sent[0], keep->sent);
+        take(buffers.sent[1], keep->notified);
+    }
     // `sent`: what every cell sends, twice: the bounce loop reads one and writes the other.
-    std::vector<Mat> y0(groups), x(groups);
-    std::array<std::vector<Mat>, 2> sent{std::vector<Mat>(groups), std::vector<Mat>(groups)};
+    std::vector<Mat>&y0 = buffers.y0, &x = buffers.x;
+    std::array<std::vector<Mat>, 2>& sent = buffers.sent;
+    y0.resize(groups);
+    x.resize(groups);
+    for (auto& buffer : sent)
+        buffer.resize(groups);
     for (int gi = 0; gi < groups; ++gi) {
         const Group& g = m_groups[gi];
         const int cols = 3 * static_cast<int>(g.cells.size());
@@ -517,8 +538,12 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // Only the cells with direct light are gathered and projected: most cells of a maze
         // see no light directly, and a zero column projects to zero exactly. Column
         // c * count + l of ed: the l-th lit cell's channel c.
-        Mat ed(n, channels * t.count);
-        std::vector<int> lit; // the lit cells, as offsets in the slice
+        // Scratch per thread, kept: a slice's direct light is up to 190 KB.
+        thread_local std::vector<float> edBuffer, projectionBuffer;
+        thread_local std::vector<int> lit; // the lit cells, as offsets in the slice
+        edBuffer.resize(static_cast<std::size_t>(n) * channels * t.count);
+        Eigen::Map<Mat> ed(edBuffer.data(), n, channels * t.count);
+        lit.clear();
         for (int i = 0; i < t.count; ++i) {
             const int cell = g.cells[t.begin + i];
             if (litCells && !(*litCells)[static_cast<std::size_t>(cell)])
@@ -557,7 +582,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             auto y = y0[t.group].middleCols(column, t.count);
             y.setZero();
             if (count > 0) {
-                Mat projection(rows, count);
+                projectionBuffer.resize(static_cast<std::size_t>(rows) * count);
+                Eigen::Map<Mat> projection(projectionBuffer.data(), rows, count);
                 projectProduct(g.ops->channels[g.channelOps == 1 ? 0 : c], g.k,
                                ed.middleCols(c * t.count, count), projection);
                 for (int l = 0; l < count; ++l)
@@ -581,7 +607,8 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     // bottom rows (odd iterations) and `otherFields` (even ones), so that when the loop stops
     // the last two iterates are both there for the tail (see below) at no extra traffic.
     // tailFactor: the factor of the last gain still to come.
-    std::vector<Mat> otherFields(exchange ? groups : 0);
+    std::vector<Mat>& otherFields = buffers.otherFields;
+    otherFields.resize(exchange ? groups : 0);
     float tailFactor = 0;
     bool lastInX = true; // which buffer the last iteration wrote (x while none ran)
     if (exchange) {
@@ -590,8 +617,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
         // the last iteration, and how much arrived, squared. Per cell and not per slice, so
         // that the sums do not depend on how the level is sliced, which follows the number
         // of worker threads (planTasks).
-        std::vector<double> change2(static_cast<std::size_t>(m_groupBase.back())),
-            norm2(change2.size());
+        std::vector<double>&change2 = buffers.change2, &norm2 = buffers.norm2;
+        change2.assign(static_cast<std::size_t>(m_groupBase.back()), 0.0);
+        norm2.assign(change2.size(), 0.0);
         for (int gi = 0; gi < groups; ++gi)
             otherFields[gi].resize(f * m_groups[gi].openCount, x[gi].cols());
         std::vector<double> changes; // per iteration: the squared change summed over cells
@@ -772,7 +800,9 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
     forCellTasks([&](const CellTask& t) {
         const Group& g = m_groups[t.group];
         // Column c * count + i of e: cell begin + i, channel c.
-        Mat e(paddedRowCount(g.vertices), channels * t.count);
+        thread_local std::vector<float> eBuffer;
+        eBuffer.resize(static_cast<std::size_t>(paddedRowCount(g.vertices)) * channels * t.count);
+        Eigen::Map<Mat> e(eBuffer.data(), paddedRowCount(g.vertices), channels * t.count);
         for (const Block& b : blocks(t, channels)) {
             const Channel& ch = g.ops->channels[b.op];
             auto xs = x[t.group].middleCols(b.column, b.count);
@@ -828,10 +858,15 @@ MrtResult MrtSolver::relight(const std::vector<Vec3>& direct, bool singleChannel
             if (exchange)
                 keep->sentNorm2 += sent[now][gi].leftCols(channels * m).squaredNorm();
         }
-        keep->y0 = std::move(y0);
-        keep->x = std::move(x);
-        keep->notified = sent[now];
-        keep->sent = std::move(sent[now]);
+        // Handed over, not copied: the next relight takes them back (above). The other
+        // send buffer, no longer read, becomes the copy of what was sent.
+        keep->y0 = std::exchange(y0, {});
+        keep->x = std::exchange(x, {});
+        keep->notified = std::exchange(sent[1 - now], {});
+        keep->notified.resize(static_cast<std::size_t>(groups));
+        for (int gi = 0; gi < groups; ++gi)
+            keep->notified[gi] = sent[now][gi];
+        keep->sent = std::exchange(sent[now], {});
     }
     return result;
 }

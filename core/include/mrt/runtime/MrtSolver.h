@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -371,6 +372,19 @@ private:
     std::vector<int> m_groupBase;
     std::vector<std::size_t> m_linksInto;
     int m_neighbourCount = 0;
+
+    /// The per-group matrices a relight fills, kept for the next one: at 4 096 modules they
+    /// are 15 MB, and allocated afresh each time glibc handed them out as new mappings,
+    /// whose page faults and unmapping doubled the relight in a process whose heap had not
+    /// grown to them (README, "Session 14"). Only one relight at a time uses them (the mutex,
+    /// tried: a concurrent relight allocates its own).
+    struct Scratch {
+        std::vector<Eigen::MatrixXf> y0, x, otherFields;
+        std::array<std::vector<Eigen::MatrixXf>, 2> sent;
+        std::vector<double> change2, norm2;
+    };
+    mutable Scratch m_scratch;
+    mutable std::mutex m_scratchMutex;
 };
 
 } // namespace mrt
