@@ -27,9 +27,11 @@ Level threeTypes() {
 
 /// Probe SH of `level` lit by `direct` (MRT at default settings), with `mode`.
 std::vector<float> probeSh(const Level& level, const LevelMesh& mesh,
-                           const std::vector<Vec3>& direct, ProbeDirect mode) {
+                           const std::vector<Vec3>& direct, ProbeDirect mode,
+                           Precision reconstruct = Precision::Float32) {
     ModuleCache& cache = test::sharedCache(kResolution);
-    const MrtSettings mrt;
+    MrtSettings mrt;
+    mrt.reconstruct = reconstruct;
     const MrtSolver solver(level, mesh, cache, mrt);
     ProbeSettings ps;
     ps.grid = 3;
@@ -98,4 +100,32 @@ TEST(ProbeDirect, BasisKeepsOnlyWhatTheBasisHoldsOfAPointLight) {
                 "value\n", d);
     EXPECT_GT(d, 1e-3);
     EXPECT_LT(d, 0.3);
+}
+
+TEST(ProbeDirect, Bf16StateStaysWithinItsRoundingOfTheFloatProbes) {
+    // With the reconstruction in bfloat16 the probes read the cells' state in bfloat16 too
+    // (operator and state rounded, sums in float), both ways of seeing the direct light.
+    // The relight's state itself is the float one, so the probes move by that rounding
+    // alone: measured 1.6e-3 (exact) and 2.5e-3 (basis) of the largest SH value at most,
+    // where the probes' own error against the reference is 3-17 %. Bound: 2.5 units of
+    // bfloat16 rounding (2^-8 each), 1e-2, as for the vertices
+    // (MrtPropagation.Bf16ReconstructionStaysWithinItsRoundingOfTheFloatAnswer).
+    const Level level = threeTypes();
+    const LevelMesh mesh(level, kResolution);
+    const RayScene scene(mesh);
+    const std::vector<Vec3> direct = computeDirectIrradiance(mesh, scene, level.lights);
+    for (ProbeDirect mode : {ProbeDirect::Exact, ProbeDirect::Basis}) {
+        const std::vector<float> fp32 = probeSh(level, mesh, direct, mode);
+        const std::vector<float> bf16 = probeSh(level, mesh, direct, mode, Precision::BFloat16);
+        ASSERT_EQ(bf16.size(), fp32.size());
+        double diff = 0, scale = 0;
+        for (std::size_t i = 0; i < fp32.size(); ++i) {
+            diff = std::max(diff, std::abs(double(bf16[i]) - fp32[i]));
+            scale = std::max(scale, std::abs(double(fp32[i])));
+        }
+        std::printf("%s: bf16 state against fp32, max difference %.2e of the largest SH value\n",
+                    mode == ProbeDirect::Exact ? "exact" : "basis", diff / scale);
+        EXPECT_GT(diff, 0) << "it does round";
+        EXPECT_LT(diff / scale, 1e-2);
+    }
 }

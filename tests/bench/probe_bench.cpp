@@ -3,7 +3,7 @@
 // Per level with 1 and 2 worker threads; us_per_500_probes scales the time per update to 500
 // probes. Levels: the first 8 cells of maze8 at grid 4 (512 probes: the "500 probes" target),
 // its first 19 at grid 3 (513), all of maze8 (64 cells) and maze16 (256); the first two
-// also with ProbeDirect::Basis. The module cache comes from $MRT_CACHE_DIR (else the per-user
+// also with ProbeDirect::Basis, and the first with the state read in bfloat16. The module cache comes from $MRT_CACHE_DIR (else the per-user
 // cache) and is computed on first use.
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
@@ -34,9 +34,12 @@ struct Scene {
 };
 
 Scene& sceneFor(const std::string& name, int cells, int grid,
-                ProbeDirect direct = ProbeDirect::Exact) {
-    static std::map<std::tuple<std::string, int, int, ProbeDirect>, std::unique_ptr<Scene>> scenes;
-    auto& s = scenes[{name, cells, grid, direct}];
+                ProbeDirect direct = ProbeDirect::Exact,
+                Precision reconstruct = Precision::Float32) {
+    static std::map<std::tuple<std::string, int, int, ProbeDirect, Precision>,
+                    std::unique_ptr<Scene>>
+        scenes;
+    auto& s = scenes[{name, cells, grid, direct, reconstruct}];
     if (!s) {
         s = std::make_unique<Scene>();
         auto level = loadLevel(std::string(MRT_SOURCE_DIR) + "/levels/" + name + ".json");
@@ -53,7 +56,8 @@ Scene& sceneFor(const std::string& name, int cells, int grid,
         PrecomputeSettings settings;
         settings.cellSize = s->level.cellSize;
         s->cache = std::make_unique<ModuleCache>(defaultCacheDirectory(), settings);
-        const MrtSettings mrt;
+        MrtSettings mrt;
+        mrt.reconstruct = reconstruct;
         const MrtSolver solver(s->level, *s->mesh, *s->cache, mrt);
         s->result = solver.relight(s->direct);
         ProbeSettings probes;
@@ -65,8 +69,8 @@ Scene& sceneFor(const std::string& name, int cells, int grid,
 }
 
 void update(benchmark::State& state, const std::string& name, int cells, int grid,
-            ProbeDirect direct = ProbeDirect::Exact) {
-    Scene& s = sceneFor(name, cells, grid, direct);
+            ProbeDirect direct = ProbeDirect::Exact, Precision reconstruct = Precision::Float32) {
+    Scene& s = sceneFor(name, cells, grid, direct, reconstruct);
     setWorkerThreadCount(static_cast<int>(state.range(0)));
     for (auto _ : state) {
         s.probes->update(s.result, s.direct);
@@ -103,6 +107,13 @@ BENCHMARK_CAPTURE(update, maze8_first19_grid3, std::string("maze8"), 19, 3)
 BENCHMARK_CAPTURE(update, maze8_first8_grid4_basis, std::string("maze8"), 8, 4, ProbeDirect::Basis)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_first19_grid3_basis, std::string("maze8"), 19, 3, ProbeDirect::Basis)
+    ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+// ... and with the state read in bfloat16 (MrtSettings::reconstruct, as the fast end runs).
+BENCHMARK_CAPTURE(update, maze8_first8_grid4_basis_bf16, std::string("maze8"), 8, 4,
+                  ProbeDirect::Basis, Precision::BFloat16)
+    ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, maze8_first8_grid4_bf16, std::string("maze8"), 8, 4, ProbeDirect::Exact,
+                  Precision::BFloat16)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_grid4, std::string("maze8"), 0, 4)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);

@@ -4,6 +4,7 @@
 #include "mrt/transport/RayScene.h"
 #include "mrt/util/Check.h"
 #include "mrt/util/ParallelFor.h"
+#include "runtime/Bf16Product.h"
 #include "runtime/SmallProduct.h"
 
 #include <algorithm>
@@ -25,6 +26,9 @@ struct LightProbes::Channel {
     /// state x = [w; c_E1; ...; c_ES] of the cell (S open sides in local side order). With
     /// ProbeDirect::Basis, [S rho B_d | ...] on x = [w0; w; c_E1; ...] (k more columns).
     Eigen::MatrixXf shFromState;
+    /// The same packed for bfloat16 products, when MrtSettings::reconstruct is BFloat16
+    /// (empty otherwise): reading the state is the probes' reconstruction.
+    Bf16Operator shFromStateBf16;
 };
 
 struct LightProbes::Group {
@@ -160,6 +164,8 @@ LightProbes::LightProbes(const Level& level, const LevelMesh& mesh, ModuleCache&
             Channel& ch = group->channels[c];
             ch.albedo = rho.cast<float>();
             ch.shFromState = state.cast<float>();
+            if (mrt.reconstruct == Precision::BFloat16)
+                ch.shFromStateBf16 = bf16::pack(ch.shFromState);
         }
         m_groups.push_back(std::move(group));
     }
@@ -193,9 +199,11 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
     const bool fields = !result.incomingFields.empty();
     const int rows = m_perCell * kShCount;
     using Strided = Eigen::Map<Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
-    Eigen::MatrixXf lit, litSh, sh, states;
-    std::vector<Eigen::Index> litCells;
-    Eigen::Matrix<float, kShCount, Eigen::Dynamic> world(kShCount, 3 * m_perCell);
+    // Scratch per thread, kept from update to update (a cell's SH block alone is 27 KB at
+    // grid 4).
+    thread_local Eigen::MatrixXf lit, litSh, sh, states, world;
+    thread_local std::vector<Eigen::Index> litCells;
+    world.resize(kShCount, 3 * m_perCell);
     for (std::size_t runBegin = begin; runBegin < end;) {
         const int type = m_cells[m_order[runBegin]].type;
         std::size_t runEnd = runBegin;
@@ -291,15 +299,28 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
                     }
                 }
             }
+            // out += the channel's operator times its cells' states, in the precision of the
+            // relight's reconstruction. A bfloat16 product only sets: through the basis sh
+            // is still zero here, so it writes sh; otherwise it goes through scratch.
+            auto addStateProduct = [&](const Channel& ch, const auto& in, auto&& out) {
+                if (ch.shFromStateBf16.empty()) {
+                    small_product::addProduct(ch.shFromState, in, out);
+                } else if (m_settings.direct == ProbeDirect::Basis) {
+                    bf16::setProduct(ch.shFromStateBf16, in, out);
+                } else {
+                    litSh.resize(out.rows(), out.cols());
+                    bf16::setProduct(ch.shFromStateBf16, in, litSh);
+                    out += litSh;
+                }
+            };
             if (g.grey) {
-                small_product::addProduct(g.channels[0].shFromState, states,
-                                          sh.middleCols(3 * a, 3 * (b - a)));
+                addStateProduct(g.channels[0], states, sh.middleCols(3 * a, 3 * (b - a)));
             } else {
                 for (int c = 0; c < 3; ++c) {
                     Strided out(sh.col(3 * a + c).data(), sh.rows(), b - a,
                                 Eigen::OuterStride<>(3 * sh.rows()));
                     const Strided in(states.col(c).data(), m, b - a, Eigen::OuterStride<>(3 * m));
-                    small_product::addProduct(g.channels[c].shFromState, in, out);
+                    addStateProduct(g.channels[c], in, out);
                 }
             }
             a = b;
@@ -313,7 +334,9 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
             const CellInfo& info = m_cells[cell];
             const Eigen::Map<const Eigen::Matrix<float, kShCount, Eigen::Dynamic>> local(
                 sh.col(3 * j).data(), kShCount, 3 * m_perCell);
-            world.noalias() = m_rotateSh[info.rotation] * local;
+            // Eigen's product of a fixed 9 x 9 with these 192 columns went through its general
+            // kernel and packed them first: 30 % of an update through the basis (perf).
+            small_product::setProduct(m_rotateSh[info.rotation], local, world);
             const std::vector<int>& worldSlot = m_worldSlot[info.rotation];
             float* out = m_sh.data() + static_cast<std::size_t>(cell) * rows * 3;
             for (int slot = 0; slot < m_perCell; ++slot) {

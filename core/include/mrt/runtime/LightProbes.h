@@ -120,8 +120,9 @@ private:
     std::vector<CellInfo> m_cells;
     std::vector<int> m_order; ///< cells sorted by module type (and variant)
     std::vector<std::pair<std::size_t, std::size_t>> m_tasks; ///< ranges of m_order to update
-    /// Per quarter turn: world SH from local SH, and local probe slot -> world slot.
-    std::array<Eigen::Matrix<float, kShCount, kShCount>, 4> m_rotateSh;
+    /// Per quarter turn: world SH from local SH (9 x 9; dynamic, for SmallProduct.h), and
+    /// local probe slot -> world slot.
+    std::array<Eigen::MatrixXf, 4> m_rotateSh;
     std::array<std::vector<int>, 4> m_worldSlot;
     std::vector<float> m_sh;
     double m_lastUpdateMs = 0;

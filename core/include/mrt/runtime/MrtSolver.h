@@ -63,7 +63,8 @@ struct MrtSettings {
     /// against 0.70-0.74, where the answer stays in cache and streaming loses.
     std::size_t streamFromBytes = std::size_t(16) << 20;
     /// The reconstruction's arithmetic (see Precision); the bench's "Vertex products in
-    /// bfloat16" table gives what bfloat16 saves and costs on each sample level.
+    /// bfloat16" table gives what bfloat16 saves and costs on each sample level. Light
+    /// probes read the cells' state in the same precision (LightProbes).
     Precision reconstruct = Precision::Float32;
     /// The projection's arithmetic (see Precision): the direct light at the vertices is
     /// rounded to bfloat16 before it meets [P; Q + G P] (a relative 2^-9 per value).
