@@ -57,5 +57,34 @@ TEST(Bf16Product, MatchesTheRoundedFloatProductForEveryShape) {
             }
 }
 
+TEST(Bf16Product, AddProductAddsToWhatIsThere) {
+    // out += A B (the probes' state product adds onto their exact direct term): the same
+    // product as setProduct, plus what out held, rounded once more in float; rows past the
+    // block untouched.
+    for (int rows : {9, 16, 17, 576})
+        for (int cols : {1, 3, 7, 24}) {
+            const int inner = 53;
+            const Eigen::MatrixXf a = Eigen::MatrixXf::Random(rows, inner);
+            const Eigen::MatrixXf b = Eigen::MatrixXf::Random(inner, cols);
+            const Eigen::MatrixXf before = Eigen::MatrixXf::Random(rows, cols);
+            const bf16::PackedMatrix packed = bf16::pack(a);
+            Eigen::MatrixXf product(rows, cols);
+            bf16::setProduct(packed, b, product);
+            Eigen::MatrixXf out = Eigen::MatrixXf::Constant(rows + 2, cols, std::nanf(""));
+            out.topRows(rows) = before;
+            auto block = out.topRows(rows);
+            bf16::addProduct(packed, b, block);
+            const Eigen::MatrixXf scale = a.cwiseAbs() * b.cwiseAbs() + before.cwiseAbs();
+            for (int j = 0; j < cols; ++j) {
+                for (int i = 0; i < rows; ++i)
+                    ASSERT_LE(std::abs(out(i, j) - (before(i, j) + product(i, j))),
+                              inner * 0x1p-23f * scale(i, j) + 1e-30f)
+                        << rows << " x " << cols << " at " << i << ", " << j;
+                for (int i = rows; i < rows + 2; ++i)
+                    ASSERT_TRUE(std::isnan(out(i, j)));
+            }
+        }
+}
+
 } // namespace
 } // namespace mrt

@@ -70,17 +70,22 @@ inline PackedMatrix pack(const Eigen::MatrixXf& a) {
 namespace detail {
 
 /// C columns of one row block (R vectors from `a`, the last holding `last` rows when
-/// Masked): out = A B, B as packed pairs (ldb pairs apart per column).
-template <int R, int C, bool Masked>
+/// Masked): out = A B (+= when Add), B as packed pairs (ldb pairs apart per column).
+template <int R, int C, bool Masked, bool Add>
 [[gnu::always_inline]] inline void columns(const std::uint16_t* a, int pairs,
                                            const std::uint32_t* b, Eigen::Index ldb, float* out,
                                            Eigen::Index ldo, int last) {
+    const auto mask = static_cast<__mmask16>((1u << last) - 1);
     __m512 acc[C][R];
     #pragma GCC unroll 8
     for (int c = 0; c < C; ++c)
         #pragma GCC unroll 8
-        for (int r = 0; r < R; ++r)
-            acc[c][r] = _mm512_setzero_ps();
+        for (int r = 0; r < R; ++r) {
+            const float* p = out + c * ldo + 16 * r;
+            acc[c][r] = !Add                      ? _mm512_setzero_ps()
+                        : Masked && r == R - 1 ? _mm512_maskz_loadu_ps(mask, p)
+                                               : _mm512_loadu_ps(p);
+        }
     for (int q = 0; q < pairs; ++q) {
         __m512i column[R];
         #pragma GCC unroll 8
@@ -101,32 +106,32 @@ template <int R, int C, bool Masked>
         for (int r = 0; r < R; ++r) {
             float* p = out + c * ldo + 16 * r;
             if (Masked && r == R - 1)
-                _mm512_mask_storeu_ps(p, static_cast<__mmask16>((1u << last) - 1), acc[c][r]);
+                _mm512_mask_storeu_ps(p, mask, acc[c][r]);
             else
                 _mm512_storeu_ps(p, acc[c][r]);
         }
 }
 
-template <int R, bool Masked>
+template <int R, bool Masked, bool Add>
 void rowBlock(const std::uint16_t* a, int pairs, const std::uint32_t* b, Eigen::Index ldb,
               float* out, Eigen::Index ldo, Eigen::Index cols, int last) {
     constexpr int C = R == 1 ? 8 : R == 2 ? 6 : 4; // as in SmallProduct: 12-16 accumulators
     Eigen::Index j = 0;
     for (; j + C <= cols; j += C)
-        columns<R, C, Masked>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
+        columns<R, C, Masked, Add>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
     if (j < cols)
         small_product::withColumnCount<C - 1>(static_cast<int>(cols - j), [&]<int N>() {
-            columns<R, N, Masked>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
+            columns<R, N, Masked, Add>(a, pairs, b + j * ldb, ldb, out + j * ldo, ldo, last);
         });
 }
 
 } // namespace detail
 #endif
 
-/// out = A B, A packed, B (A.inner x cols) and out (A.rows x cols) column blocks with unit
-/// inner stride; out must not overlap B.
-template <typename B, typename Out>
-void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
+/// out = A B (+= when Add), A packed, B (A.inner x cols) and out (A.rows x cols) column
+/// blocks with unit inner stride; out must not overlap B.
+template <bool Add, typename B, typename Out>
+void product(const PackedMatrix& a, const B& b, Out&& out) {
     MRT_CHECK(b.rows() == a.inner && out.rows() == a.rows && out.cols() == b.cols(),
               "%d x %d (packed) times %ld x %ld into %ld x %ld", a.rows, a.inner, long(b.rows()),
               long(b.cols()), long(out.rows()), long(out.cols()));
@@ -163,10 +168,10 @@ void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
         auto run = [&](auto masked) {
             constexpr bool M = decltype(masked)::value;
             switch (vectors) {
-            case 1: detail::rowBlock<1, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
-            case 2: detail::rowBlock<2, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
-            case 3: detail::rowBlock<3, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
-            default: detail::rowBlock<4, M>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            case 1: detail::rowBlock<1, M, Add>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            case 2: detail::rowBlock<2, M, Add>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            case 3: detail::rowBlock<3, M, Add>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
+            default: detail::rowBlock<4, M, Add>(at, a.pairs, bp, ldb, ot, ldo, cols, last); break;
             }
         };
         if (last == 16)
@@ -177,8 +182,23 @@ void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
 #else
     thread_local Eigen::MatrixXf rounded;
     rounded = b.unaryExpr([](float x) { return toFloat(fromFloat(x)); });
-    small_product::setProduct(a.rounded, rounded, out);
+    if constexpr (Add)
+        small_product::addProduct(a.rounded, rounded, out);
+    else
+        small_product::setProduct(a.rounded, rounded, out);
 #endif
+}
+
+/// out = A B, in bfloat16 (see product).
+template <typename B, typename Out>
+void setProduct(const PackedMatrix& a, const B& b, Out&& out) {
+    product<false>(a, b, out);
+}
+
+/// out += A B, in bfloat16 (see product).
+template <typename B, typename Out>
+void addProduct(const PackedMatrix& a, const B& b, Out&& out) {
+    product<true>(a, b, out);
 }
 
 } // namespace mrt::bf16

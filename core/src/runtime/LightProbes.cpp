@@ -300,18 +300,12 @@ void LightProbes::updateCells(std::size_t begin, std::size_t end, const MrtResul
                 }
             }
             // out += the channel's operator times its cells' states, in the precision of the
-            // relight's reconstruction. A bfloat16 product only sets: through the basis sh
-            // is still zero here, so it writes sh; otherwise it goes through scratch.
+            // relight's reconstruction.
             auto addStateProduct = [&](const Channel& ch, const auto& in, auto&& out) {
-                if (ch.shFromStateBf16.empty()) {
+                if (ch.shFromStateBf16.empty())
                     small_product::addProduct(ch.shFromState, in, out);
-                } else if (m_settings.direct == ProbeDirect::Basis) {
-                    bf16::setProduct(ch.shFromStateBf16, in, out);
-                } else {
-                    litSh.resize(out.rows(), out.cols());
-                    bf16::setProduct(ch.shFromStateBf16, in, litSh);
-                    out += litSh;
-                }
+                else
+                    bf16::addProduct(ch.shFromStateBf16, in, out);
             };
             if (g.grey) {
                 addStateProduct(g.channels[0], states, sh.middleCols(3 * a, 3 * (b - a)));
