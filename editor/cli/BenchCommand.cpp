@@ -253,6 +253,57 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
     return m;
 }
 
+/// The GI update at the scale of the CEDEC 2012 demo (issue 8's target: about 10 800
+/// vertices, k 22, 500 probes): one relight and the probes' update through the basis (as
+/// CEDEC's probes read basis coefficients), in the relight's precision. cedec_scale has 36
+/// cells, so grid 2 gives 288 probes and grid 3 972: the 500 lie between, and the update at
+/// 500 is interpolated linearly in the probe count (an update is one product per variant
+/// whose height is the cell's probes: its time grows with them).
+struct CedecScale {
+    std::string name; ///< "defaults" or "fast"
+    MrtSettings settings;
+    Spread relight;
+    std::array<Spread, 2> probes; ///< grid 2, grid 3
+    std::array<int, 2> probeCount{};
+    double probesAt500() const {
+        const double t = (500.0 - probeCount[0]) / (probeCount[1] - probeCount[0]);
+        return probes[0].median + t * (probes[1].median - probes[0].median);
+    }
+};
+
+CedecScale measureCedecScale(const Prepared& p, ModuleCache& cache, const std::string& name,
+                             const MrtSettings& settings, int repeats) {
+    CedecScale out{name, settings, {}, {}, {}};
+    const MrtSolver solver(p.level, *p.mesh, cache, settings);
+    std::vector<double> ms;
+    MrtResult last;
+    for (int r = 0; r < repeats + 1; ++r) { // as measure(): the first is a warm-up
+        const auto t = Clock::now();
+        MrtResult result = solver.relight(p.direct, false, !p.level.objects.empty(), &p.litCells,
+                                          std::move(last.indirect));
+        if (r > 0)
+            ms.push_back(msSince(t));
+        last = std::move(result);
+    }
+    out.relight = spreadOf(ms);
+    const MrtResult state = solver.relight(p.direct, false, true, &p.litCells);
+    for (int g = 0; g < 2; ++g) {
+        ProbeSettings ps;
+        ps.grid = 2 + g;
+        ps.direct = ProbeDirect::Basis;
+        LightProbes probes(p.level, *p.mesh, cache, settings, ps);
+        out.probeCount[g] = probes.probeCount();
+        std::vector<double> update;
+        for (int r = 0; r < repeats + 1; ++r) {
+            probes.update(state, p.direct);
+            if (r > 0)
+                update.push_back(probes.lastUpdateMs());
+        }
+        out.probes[g] = spreadOf(update);
+    }
+    return out;
+}
+
 /// The machine's limits on all worker threads: FMA-bound loops on registers and a streaming
 /// read of 512 MiB. Two FMA peaks: 8-wide (AVX2, the reference loop the targets were set
 /// with) and the width the runtime's kernels are built for (Lanes16: one AVX-512 register
@@ -447,7 +498,8 @@ int runBench(const BenchOptions& options) {
         levelNames.size() * (kBasisTypeCount * ks.size() * depths.size() + depths.size() +
                              resolutions.size() + 2 * tolerances.size() + 5) +
         scaleSides.size() + sampleCounts.size() + bounceCounts.size() + resolutions.size() +
-        levelNames.size() + 2);
+        levelNames.size() + 2 +
+        static_cast<int>(std::count(levelNames.begin(), levelNames.end(), "cedec_scale")));
     ProgressBar bar("bench");
     int done = 0;
     auto tick = [&] { bar.update(++done, steps); };
@@ -464,6 +516,9 @@ int runBench(const BenchOptions& options) {
                 "bf16_both_total_ms,bf16_both_project_ms,bf16_both_reconstruct_ms");
     Csv precompute("samples,resolution,wall_ms,transfer_ms,prior_ms,bases_ms,interfaces_ms,"
                    "cache_bytes,bounces,level,rel_rmse,mean_bias");
+    Csv cedecCsv("settings,k,depth,reconstruct,project,bounce_tolerance,vertices,relight_ms,"
+                 "relight_p10_ms,relight_p90_ms,probes_grid2,probes_grid2_ms,probes_grid3,"
+                 "probes_grid3_ms,probes_500_ms,gi_500_ms");
 
     // Peak first, on a quiet process.
     const Peak peak = measurePeak();
@@ -484,6 +539,7 @@ int runBench(const BenchOptions& options) {
         }
     };
     std::vector<Row> rows;
+    std::vector<CedecScale> cedecRows; ///< cedec_scale at k 22 with its probes
     std::shared_ptr<const Prepared> bouncePrepared; ///< bounceLevel at the default tessellation
     std::map<std::pair<std::string, int>, std::pair<double, std::size_t>> refInfo;
     std::map<std::string, std::unique_ptr<ModuleCache>> caches;
@@ -556,6 +612,17 @@ int runBench(const BenchOptions& options) {
                     Precision::BFloat16);
             }
             run(BasisType::Hybrid, 16, 2, 1e-3, true, true);
+            if (name == "cedec_scale" && full) {
+                // CEDEC's k 22, at the defaults and at the fast end.
+                MrtSettings s;
+                s.k = 22;
+                cedecRows.push_back(measureCedecScale(p, cache, "defaults", s, repeats));
+                s.depth = 1;
+                s.reconstruct = s.project = Precision::BFloat16;
+                s.tolerance = 1e-2;
+                cedecRows.push_back(measureCedecScale(p, cache, "fast", s, repeats));
+                tick();
+            }
         }
     }
 
@@ -864,11 +931,18 @@ int runBench(const BenchOptions& options) {
     for (int bounces : bounceCounts)
         precomputeOnce(CacheOptions{}.samples, kDefaultResolution, bounces);
     bar.finish();
+    for (const CedecScale& c : cedecRows)
+        cedecCsv.row(c.name, c.settings.k, c.settings.depth, precisionName(c.settings.reconstruct),
+                     precisionName(c.settings.project), fmt(c.settings.tolerance),
+                     refInfo[{"cedec_scale", kDefaultResolution}].second, fmt(c.relight.median),
+                     fmt(c.relight.p10), fmt(c.relight.p90), c.probeCount[0],
+                     fmt(c.probes[0].median), c.probeCount[1], fmt(c.probes[1].median),
+                     fmt(c.probesAt500()), fmt(c.relight.median + c.probesAt500()));
 
     for (auto [csv, file] : {std::pair{&relight, "relight.csv"}, {&referenceCsv, "reference.csv"},
                              {&scaling, "scaling.csv"}, {&precompute, "precompute.csv"},
                              {&latency, "edit_latency.csv"}, {&skipsCsv, "skips.csv"},
-                             {&paretoCsv, "pareto.csv"}})
+                             {&paretoCsv, "pareto.csv"}, {&cedecCsv, "cedec_scale.csv"}})
         if (Status s = csv->write(dir + "/" + file); !s)
             return fail(kExitRuntime, s.error());
 
@@ -993,6 +1067,21 @@ int runBench(const BenchOptions& options) {
                << fmt(defaults->m.error.relRmse) << " | " << fmt(fast->m.total.median) << " | "
                << fmt(fast->m.error.relRmse) << " | " << fast->m.iterations << " | "
                << fmt(defaults->m.total.median / fast->m.total.median) << "x |\n";
+    }
+    if (!cedecRows.empty()) {
+        md << "\n## The CEDEC demo's scale (cedec_scale, resolution 8, k 22)\n\n"
+           << "A relight and the light probes' update through the basis (probe_direct basis, "
+              "in the relight's precision), medians; 500 probes interpolated between grid 2 "
+              "and grid 3. Issue 8's target: the GI update at 10 800 vertices, k 22 and 500 "
+              "probes in 0.1 ms.\n\n"
+           << "| settings | relight ms | probes, grid 2 | ms | probes, grid 3 | ms | 500 probes "
+              "ms | GI update ms |\n"
+           << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+        for (const CedecScale& c : cedecRows)
+            md << "| " << c.name << " | " << fmt(c.relight.median) << " | " << c.probeCount[0]
+               << " | " << fmt(c.probes[0].median) << " | " << c.probeCount[1] << " | "
+               << fmt(c.probes[1].median) << " | " << fmt(c.probesAt500()) << " | "
+               << fmt(c.relight.median + c.probesAt500()) << " |\n";
     }
     md << "\n## Pareto front (rel_rmse against relight time), resolution 8\n\n";
     md << "| level | basis | k | depth | carry | bounce tolerance | tail | reconstruct | project | "

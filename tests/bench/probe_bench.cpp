@@ -3,8 +3,10 @@
 // Per level with 1 and 2 worker threads; us_per_500_probes scales the time per update to 500
 // probes. Levels: the first 8 cells of maze8 at grid 4 (512 probes: the "500 probes" target),
 // its first 19 at grid 3 (513), all of maze8 (64 cells) and maze16 (256); the first two
-// also with ProbeDirect::Basis, and the first with the state read in bfloat16. The module cache comes from $MRT_CACHE_DIR (else the per-user
-// cache) and is computed on first use.
+// also with ProbeDirect::Basis, and the first with the state read in bfloat16 (as with
+// MrtSettings::reconstruct bf16); cedec_scale itself at grids 2 and 3 through the basis. The
+// module cache comes from $MRT_CACHE_DIR (else the per-user cache) and is computed on first
+// use.
 #include "mrt/level/LevelIO.h"
 #include "mrt/precompute/ModuleCache.h"
 #include "mrt/runtime/LightProbes.h"
@@ -115,6 +117,20 @@ BENCHMARK_CAPTURE(update, maze8_first8_grid4_basis_bf16, std::string("maze8"), 8
 BENCHMARK_CAPTURE(update, maze8_first8_grid4_bf16, std::string("maze8"), 8, 4, ProbeDirect::Exact,
                   Precision::BFloat16)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+// The CEDEC demo's own scale: cedec_scale (36 cells, 10 854 vertices) at grid 2 (288 probes)
+// and 3 (972), the 500 between them; through the basis, in float and in bfloat16.
+BENCHMARK_CAPTURE(update, cedec_scale_grid2_basis, std::string("cedec_scale"), 0, 2,
+                  ProbeDirect::Basis)
+    ->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, cedec_scale_grid3_basis, std::string("cedec_scale"), 0, 3,
+                  ProbeDirect::Basis)
+    ->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, cedec_scale_grid2_basis_bf16, std::string("cedec_scale"), 0, 2,
+                  ProbeDirect::Basis, Precision::BFloat16)
+    ->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(update, cedec_scale_grid3_basis_bf16, std::string("cedec_scale"), 0, 3,
+                  ProbeDirect::Basis, Precision::BFloat16)
+    ->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_grid4, std::string("maze8"), 0, 4)
     ->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(update, maze8_grid3, std::string("maze8"), 0, 3)
