@@ -130,13 +130,13 @@ void checkRandomLayoutEdits(bool local) {
                 // the update is never worse than the whole loop by more than that residual.
                 const auto exact = fresh(level, converged);
                 const double full = test::relativeRms(reference->indirect, exact->indirect);
-                const double local = test::relativeRms(lit->indirect, exact->indirect);
+                const double updatedRms = test::relativeRms(lit->indirect, exact->indirect);
                 const std::string mode = lit->plan.contains("bounce")
                                              ? lit->plan["bounce"].value("mode", "")
                                              : "none";
                 std::printf("%s: rms against converged: whole loop %.2e, updated %.2e (%s)\n",
-                            where.c_str(), full, local, mode.c_str());
-                EXPECT_LE(local, full + 1e-4) << where;
+                            where.c_str(), full, updatedRms, mode.c_str());
+                EXPECT_LE(updatedRms, full + 1e-4) << where;
                 EXPECT_LE(test::maxRelativeDifference(lit->indirect, exact->indirect),
                           test::maxRelativeDifference(reference->indirect, exact->indirect) + 1e-4)
                     << where;
