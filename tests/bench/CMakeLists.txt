@@ -11,3 +11,6 @@ endfunction()
 
 mrt_add_bench(mrt_kernels_bench)
 mrt_add_bench(probe_bench)
+# The products alone read the runtime's private kernel headers.
+mrt_add_bench(product_bench)
+target_include_directories(product_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
