@@ -196,6 +196,18 @@ struct Measured {
     std::array<MeasuredProbes, 2> probes; ///< ProbeDirect::Exact, ::Basis (with the reference)
 };
 
+/// Medians and spread of `repeats` probe updates from `state` (one more first, a warm-up).
+Spread timeProbeUpdates(LightProbes& probes, const MrtResult& state,
+                        const std::vector<Vec3>& direct, int repeats) {
+    std::vector<double> ms;
+    for (int r = 0; r < repeats + 1; ++r) {
+        probes.update(state, direct);
+        if (r > 0)
+            ms.push_back(probes.lastUpdateMs());
+    }
+    return spreadOf(ms);
+}
+
 Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& settings,
                  int repeats, int probeRepeats) {
     Measured m;
@@ -239,14 +251,8 @@ Measured measure(const Prepared& p, ModuleCache& cache, const MrtSettings& setti
             ProbeSettings ps;
             ps.direct = direct;
             LightProbes probes(p.level, *p.mesh, cache, settings, ps);
-            std::vector<double> ms;
-            for (int r = 0; r < probeRepeats + 1; ++r) {
-                probes.update(state, p.direct);
-                if (r > 0) // the first is a warm-up
-                    ms.push_back(probes.lastUpdateMs());
-            }
             MeasuredProbes& out = m.probes[static_cast<int>(direct)];
-            out.update = spreadOf(ms);
+            out.update = timeProbeUpdates(probes, state, p.direct, probeRepeats);
             out.error = compareProbes(probes, p.probeSamples);
         }
     }
@@ -293,13 +299,7 @@ CedecScale measureCedecScale(const Prepared& p, ModuleCache& cache, const std::s
         ps.direct = ProbeDirect::Basis;
         LightProbes probes(p.level, *p.mesh, cache, settings, ps);
         out.probeCount[g] = probes.probeCount();
-        std::vector<double> update;
-        for (int r = 0; r < repeats + 1; ++r) {
-            probes.update(state, p.direct);
-            if (r > 0)
-                update.push_back(probes.lastUpdateMs());
-        }
-        out.probes[g] = spreadOf(update);
+        out.probes[g] = timeProbeUpdates(probes, state, p.direct, repeats);
     }
     return out;
 }
